@@ -1,0 +1,82 @@
+"""TetherCage: FMI 2.0 co-simulation slave over models.tether_model.TetherCageModel.
+
+Heave positive UP, tensions positive in tension, SI units. The physics and its
+conventions are documented in ``models/tether_model.py``; this file only maps FMI
+variables onto it. The model is (re)built at fmi2ExitInitializationMode from the
+parameter values the host has set.
+"""
+from __future__ import annotations
+
+import math
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Variability, Integer, Real
+from pythonfmu.default_experiment import DefaultExperiment
+
+# The pythonfmu loader finds the slave class by the literal text "class X(Fmi2Slave):",
+# hence the alias.
+from fmu_src.slave_support import ProjectSlave as Fmi2Slave
+from models.errors import ModelInputError
+from models.tether_model import TetherCageModel
+from models.tether_params import TetherCageParameters
+
+_HEAVE, _VELOCITY, _ACCELERATION = range(3)
+
+
+class TetherCage(Fmi2Slave):
+    author = "tethersim"
+    description = ("Vertically tethered ROV cage: lumped-mass tension-only tether (Driscoll, Lueck & Nahon 2000) "
+                   "with quadratic cage drag and a wake model, driven by the ship's sheave heave")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=600.0, step_size=0.01)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.values: dict = {}
+        self.register_dataclass_parameters(self.values, TetherCageParameters)
+        self.use_acceleration_input = False
+        self.add(Boolean("ship.use_acceleration_input", causality=Fmi2Causality.parameter,
+                         variability=Fmi2Variability.fixed,
+                         description="true: take the sheave acceleration from ship.heave_acceleration; "
+                                     "false: estimate it from successive ship.heave_velocity samples",
+                         getter=lambda: self.use_acceleration_input,
+                         setter=lambda v: setattr(self, "use_acceleration_input", v)))
+        self.inputs = [0.0, 0.0, 0.0]
+        self.input("ship.heave", self.inputs, _HEAVE, "m", "Heave of the A-frame sheave (up)")
+        self.input("ship.heave_velocity", self.inputs, _VELOCITY, "m/s", "Sheave heave velocity (up)")
+        self.input("ship.heave_acceleration", self.inputs, _ACCELERATION, "m/s2",
+                   "Sheave heave acceleration (up); used when ship.use_acceleration_input is true")
+        self.model = TetherCageModel()
+        self.output("tension.top", Real, lambda: self.model.top_tension, "N",
+                    "Force of the tether on the sheave (tension at the A-frame)")
+        self.output("tension.cage", Real, lambda: self.model.cage_tension, "N", "Tension at the cage termination T(L)")
+        self.output("cage.depth", Real, lambda: self.model.cage_depth, "m", "Depth of the cage below the sheave (down)")
+        self.output("cage.heave", Real, lambda: self.model.cage_heave, "m", "Cage heave from static equilibrium (up)")
+        self.output("cage.heave_velocity", Real, lambda: self.model.cage_heave_velocity, "m/s", "Cage heave velocity (up)")
+        self.output("cage.heave_acceleration", Real, lambda: self.model.cage_heave_acceleration, "m/s2",
+                    "Cage heave acceleration (up)")
+        self.output("tether.slack", Boolean, lambda: self.model.slack, description="Some tether element is slack now")
+        self.output("snap.count", Integer, lambda: self.model.snap_count,
+                    description="Snap events so far: re-tensioning of the tether after some element was slack")
+
+    def exit_initialization_mode(self):
+        params = TetherCageParameters(**self.values)
+        try:
+            self.model = TetherCageModel(params)
+        except ModelInputError as err:
+            self.fail(err.name, err.problem)
+        self.model.reset(self.inputs[_HEAVE])
+        return True
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        heave, velocity, acceleration = self.inputs
+        if not (math.isfinite(heave) and math.isfinite(velocity) and math.isfinite(acceleration)):
+            for name, value in zip(("ship.heave", "ship.heave_velocity", "ship.heave_acceleration"), self.inputs):
+                if not math.isfinite(value):
+                    self.fail(name, f"input is {value!r} at t = {current_time:g} s; the step was not taken")
+        self.model.step(step_size, heave, velocity, acceleration if self.use_acceleration_input else None)
+        return True
+
+    def model_state(self):
+        return self.model.get_state()
+
+    def restore_model_state(self, arrays):
+        self.model.set_state(arrays)

@@ -1,0 +1,76 @@
+"""Build the project's FMUs into a folder (``python -m fmu_src.build --dest build/fmu``).
+
+Each FMU bundles its slave script, the ``models`` modules it imports and the shared
+``fmu_src/slave_support.py``, plus ``resources/requirements.txt`` (the Python packages
+a host needs; ``pythonfmu deploy`` installs them). Built with needsExecutionTool=false,
+canGetAndSetFMUstate=true and canSerializeFMUstate=true.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+from importlib import metadata
+from pathlib import Path
+
+from pythonfmu import FmuBuilder
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# Run-time requirements of the FMUs, pinned to what this build was made and tested with.
+RUNTIME_PACKAGES = ("numpy", "scipy", "numba")
+
+FMUS = {
+    "TetherCage": dict(script="fmu_src/TetherCage.py",
+                       modules=["models/__init__.py", "models/jit.py", "models/errors.py",
+                                "models/tether_params.py", "models/tether_layout.py",
+                                "models/cage_wake.py", "models/tether_kernel.py",
+                                "models/tether_model.py"]),
+}
+
+SUPPORT = ["fmu_src/__init__.py", "fmu_src/slave_support.py"]
+
+
+def requirements_text() -> str:
+    return "".join(f"{name}=={metadata.version(name)}\n" for name in RUNTIME_PACKAGES)
+
+
+def build(name: str, dest: Path) -> Path:
+    """Build FMU ``name`` into ``dest`` (written atomically); returns its path."""
+    spec = FMUS[name]
+    dest.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f"build_{name}_") as tmp:
+        stage = Path(tmp) / "stage"
+        for rel in spec["modules"] + SUPPORT:
+            target = stage / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / rel, target)
+        script = stage / Path(spec["script"]).name
+        shutil.copy2(ROOT / spec["script"], script)
+        (stage / "requirements.txt").write_text(requirements_text())
+        out = Path(tmp) / f"{name}.fmu"
+        sys.path.insert(0, str(stage))
+        try:
+            FmuBuilder.build_FMU(script, dest=out,
+                                 project_files=[stage / "models", stage / "fmu_src", stage / "requirements.txt"],
+                                 needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+        finally:
+            sys.path.remove(str(stage))
+        final = dest / f"{name}.fmu"
+        shutil.move(str(out), final)
+    return final
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dest", type=Path, default=ROOT / "build" / "fmu")
+    parser.add_argument("names", nargs="*", default=list(FMUS), help="FMUs to build (default: all)")
+    args = parser.parse_args(argv)
+    for name in args.names:
+        print(f"built {build(name, args.dest)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,61 @@
+"""Compiled kernels for the physics: numba, with a cache that survives FMU unpacking.
+
+Hosts unpack an FMU into a fresh temporary folder on every load, so numba's default
+cache (keyed on the source file's *folder*) would miss every time and each load would
+pay the full JIT compile (several seconds). The locator below keys the cache on the
+*content* of the source file instead, and keeps it in the user's cache folder
+(``$TETHERSIM_CACHE_DIR``, else ``$XDG_CACHE_HOME/tethersim/numba``, else
+``~/.cache/tethersim/numba``), so a second load of the same FMU — wherever it is
+unpacked — reuses the compiled code. It only handles files of this ``models`` package;
+numba's own locators handle everything else. It relies on numba internals, which is why
+numba is pinned in pyproject.toml.
+
+Use ``from models.jit import njit`` in kernel modules (instead of ``numba.njit``).
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+from numba.core import caching
+
+_PACKAGE_DIR = Path(__file__).resolve().parent
+
+
+def cache_dir() -> Path:
+    """Folder of the compiled-kernel cache (see module docstring)."""
+    explicit = os.environ.get("TETHERSIM_CACHE_DIR")
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "tethersim" / "numba"
+
+
+class _ContentKeyedCacheLocator(caching.UserProvidedCacheLocator):
+    """Cache locator keyed on the source file's content hash, for ``models`` files."""
+
+    def __init__(self, py_func, py_file):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        digest = hashlib.sha1(Path(py_file).read_bytes()).hexdigest()
+        self._cache_path = str(cache_dir() / f"{Path(py_file).stem}_{digest}")
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        path = Path(py_file).resolve()
+        if _PACKAGE_DIR.name not in path.parts[:-1] or not path.exists():
+            return None
+        return caching._SourceFileBackedLocatorMixin.from_function.__func__(cls, py_func, py_file)
+
+
+if _ContentKeyedCacheLocator not in caching.CacheImpl._locator_classes:
+    caching.CacheImpl._locator_classes.insert(0, _ContentKeyedCacheLocator)
+
+
+def njit(*args, **kwargs):
+    """``numba.njit`` with caching on, NumPy error model (no zero-division checks), no fast-math."""
+    kwargs.setdefault("cache", True)
+    kwargs.setdefault("error_model", "numpy")
+    return numba.njit(*args, **kwargs)

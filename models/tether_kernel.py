@@ -1,0 +1,338 @@
+"""Compiled time stepping of the lumped-mass tether with the cage on its bottom node.
+
+Frame: z positive DOWN, moving with the sheave (MODEL.md §1): node ``j`` is at
+``z_j = Z(t) + s_j + u_j`` with ``u_0 = 0`` (node 0 is held by the sheave). The unknowns
+are the elastic displacements ``u_1..u_N`` (m), their rates ``v`` (m/s) and accelerations
+``a`` (m/s²). The frame's acceleration ``Z̈`` appears as the inertial load ``−M·1·Z̈``;
+drag acts on the absolute velocity ``Ż + u̇``.
+
+Integrator: HHT-α (Hilber–Hughes–Taylor) with a full Newton iteration on the
+acceleration and a tridiagonal (Thomas) solve — implicit, so the step is *not* bound by
+the strain-wave CFL limit ``dt < l/c`` (≈ 9 ms for N = 50 at 1730 m, 1 ms at N = 400).
+The work per step is O(N) and the step is chosen for the wave band and the modes of
+interest, not for the element size, so the cost of a run grows linearly with N; an
+explicit scheme would need ``dt ∝ 1/N`` and cost O(N²). It is second order; with
+``α = 0`` it is the trapezoidal rule (no numerical damping), ``α < 0`` (down to −1/3)
+damps the unresolved high-frequency element modes (dissipation ∝ (ω·dt)³ at low
+frequency), which matters after snap loads. Newton handles the tension-only rule
+(semi-smooth: the tangent of a slack element is zero) and the quadratic drag.
+
+Tension-only elements with optional Kelvin–Voigt damping: element ``i`` carries
+``T_i = max(0, EA_i·ε_i + η_i·ε̇_i)`` while ``ε_i > 0``, else 0.
+
+Consistent nodal drag loads (paper eq. 9): the Galerkin integral of ``v|v|`` with ``v``
+linear over the element is evaluated *exactly* (``galerkin_vabsv``). When both end
+velocities have the same sign ``s`` it equals
+``s·[⅓v1² + ⅙v2² − (1/12)(v1 − v2)²]`` (upper node), i.e. the paper's form with a
+**minus** sign on the last term; when the velocity changes sign inside the element the
+integral is split at the zero crossing.
+
+Arrays (all float64), N elements, N + 1 nodes:
+
+``el`` (4, N): EA/l (N/m), η/l (N·s/m), ½ρ·D·CDT·l (kg/m), 1/l (1/m).
+``fext`` (N+1): constant nodal loads (N, + down): element weights ½W·l to each end,
+point weights, the cage weight. ``mdiag`` (N+1), ``moff`` (N): the tridiagonal mass
+matrix (kg; ``moff = 0`` for lumped mass), cage mass included in ``mdiag[N]``.
+``prm``: scalar parameters, indices ``P_*``. ``st``: scalar state/outputs, ``S_*``.
+``wk`` (14, N+1): work space.
+"""
+from __future__ import annotations
+
+from models.cage_wake import wake_advance, wake_force, wake_release
+from models.jit import njit
+
+# prm indices
+P_W_CAGE = 0        # in-water weight of cage + ROV, N
+P_C_DOWN = 1        # cage quadratic drag moving down, kg/m
+P_C_UP = 2          # cage quadratic drag moving up, kg/m
+P_M_CAGE = 3        # cage (+ROV) virtual mass, kg
+P_DM_DOWN = 4       # extra added mass moving down, kg
+P_DM_UP = 5         # extra added mass moving up, kg
+P_ALPHA = 6         # HHT alpha, [-1/3, 0]
+P_TOL = 7           # Newton tolerance on the displacement update, m
+P_MAX_ITER = 8      # Newton iteration limit
+P_WAKE_ON = 9       # 1.0 wake model on
+P_TAU = 10          # wake decay time, s
+P_CONTACT = 11      # wake contact length, m
+P_RELEASE = 12      # wake parcel release interval, s
+P_V_MIN = 13        # no parcels below this cage speed, m/s
+N_PRM = 14
+
+# st indices
+S_SLACK = 0         # 1.0 while some element is slack
+S_SNAPS = 1         # snap events so far
+S_HEAD = 2          # next wake ring slot
+S_SINCE_RELEASE = 3 # time since the last parcel release, s
+S_NEWTON_FAIL = 4   # steps whose Newton iteration hit the limit
+S_TOP = 5           # force on the sheave, N (+ pulls the sheave down)
+S_CAGE_T = 6        # tension at the cage termination T(L), N
+S_WAKE_U = 7        # mean wake velocity in contact, m/s (+ down)
+S_WAKE_N = 8        # parcels in contact
+S_MAX_ITER = 9      # largest Newton iteration count used
+N_ST = 10
+
+# wk rows
+_UH, _VH, _UT, _VT, _FN, _KD, _KO, _CD, _CO, _R, _JD, _JO, _CP, _DP, _FB = range(15)
+N_WK = 15
+
+_SIXTH = 1.0 / 6.0
+_TWELFTH = 1.0 / 12.0
+
+
+@njit(inline="always")
+def galerkin_vabsv(v1, v2):
+    """Exact ∫₀¹ N_k(ξ)·v|v| dξ for v linear from v1 (ξ=0) to v2 (ξ=1); N_1 = 1−ξ, N_2 = ξ.
+
+    Returns (g1, g2) in (m/s)²; the element's nodal drag loads are −½ρ·D·CDT·l·(g1, g2).
+    """
+    if v1 * v2 >= 0.0:
+        s = 1.0 if v1 + v2 >= 0.0 else -1.0
+        q1 = v1 * v1
+        q2 = v2 * v2
+        c = _SIXTH * v1 * v2
+        return s * (0.25 * q1 + c + _TWELFTH * q2), s * (_TWELFTH * q1 + c + 0.25 * q2)
+    # Sign change inside the element: ∫ v|v| dv = |v|³/3, ∫ v·v|v| dv = v³|v|/4.
+    d = v2 - v1
+    dp = (abs(v2) ** 3 - abs(v1) ** 3) / 3.0
+    dq = (v2 ** 3 * abs(v2) - v1 ** 3 * abs(v1)) / 4.0
+    return (v2 * dp - dq) / (d * d), (dq - v1 * dp) / (d * d)
+
+
+@njit(inline="always")
+def inertial_loads(zdd, fext, mdiag, moff, fbase):
+    """fbase ← fext − M·1·Z̈: constant loads plus the inertial load of the moving frame (N)."""
+    n = moff.shape[0]
+    for j in range(n + 1):
+        row = mdiag[j]
+        if j > 0:
+            row += moff[j - 1]
+        if j < n:
+            row += moff[j]
+        fbase[j] = fext[j] - row * zdd
+
+
+@njit(inline="always")
+def assemble(ut, vt, zd, fbase, el, c_down, c_up, u_w, n_wake, force, kd, ko, cd, co, tens):
+    """Nodal forces (N, + down) and their tangents for the state (ut, vt), sheave velocity zd.
+
+    ``fbase`` holds the loads that do not depend on the state (``inertial_loads``).
+    ``kd``/``ko`` and ``cd``/``co`` receive the diagonal/off-diagonal of −∂F/∂u and
+    −∂F/∂v (tridiagonal); ``tens`` the element tensions (N, ≥ 0). Returns the number of
+    slack elements (tension 0).
+    """
+    n = tens.shape[0]
+    n_slack = 0
+    for j in range(n + 1):
+        force[j] = fbase[j]
+        kd[j] = 0.0
+        cd[j] = 0.0
+    for i in range(n):
+        ko[i] = 0.0
+        co[i] = 0.0
+        d = ut[i + 1] - ut[i]
+        t = 0.0
+        if d > 0.0:
+            t = el[0, i] * d + el[1, i] * (vt[i + 1] - vt[i])
+            if t > 0.0:
+                kd[i] += el[0, i]
+                kd[i + 1] += el[0, i]
+                ko[i] -= el[0, i]
+                cd[i] += el[1, i]
+                cd[i + 1] += el[1, i]
+                co[i] -= el[1, i]
+            else:
+                t = 0.0
+        if t == 0.0:
+            n_slack += 1
+        tens[i] = t
+        stretch = 1.0 + d * el[3, i]
+        f = el[2, i] * (stretch if stretch > 0.0 else 0.0)
+        v1 = zd + vt[i]
+        v2 = zd + vt[i + 1]
+        g1, g2 = galerkin_vabsv(v1, v2)
+        force[i] += t - f * g1
+        force[i + 1] -= t + f * g2
+        a1 = abs(v1) * f
+        a2 = abs(v2) * f
+        cd[i] += 0.5 * a1 + _SIXTH * a2
+        cd[i + 1] += _SIXTH * a1 + 0.5 * a2
+        co[i] += _SIXTH * (a1 + a2)
+    vc = zd + vt[n]
+    c = c_down if vc > 0.0 else c_up
+    force[n] -= c * vc * abs(vc)
+    cd[n] += 2.0 * c * abs(vc)
+    fw, dfw = wake_force(u_w, n_wake, vc, c_down, c_up)
+    force[n] += fw
+    cd[n] -= dfw
+    return n_slack
+
+
+@njit(inline="always")
+def _solve_tridiagonal(jd, jo, rhs, cp, dp, x, n):
+    """Thomas algorithm on rows 1..n of the symmetric tridiagonal (jd, jo); x[1..n] ← J⁻¹·rhs."""
+    inv = 1.0 / jd[1]
+    cp[1] = jo[1] * inv if n > 1 else 0.0
+    dp[1] = rhs[1] * inv
+    for j in range(2, n + 1):
+        inv = 1.0 / (jd[j] - jo[j - 1] * cp[j - 1])
+        cp[j] = jo[j] * inv if j < n else 0.0
+        dp[j] = (rhs[j] - jo[j - 1] * dp[j - 1]) * inv
+    x[n] = dp[n]
+    for j in range(n - 1, 0, -1):
+        x[j] = dp[j] - cp[j] * x[j + 1]
+
+
+@njit(inline="always")
+def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
+                u_w, n_wake, wk):
+    """Advance (u, v, a, force, tens) by one HHT-α step to a time where Ż = zd1.
+
+    Returns (Newton solves used, slack elements at the end of the step).
+
+    ``force`` holds F at the start of the step on entry and F at its end on exit (``tens``
+    the element tensions there). Newton stops when the residual implies a displacement
+    update below ``prm[P_TOL]`` (diagonal estimate), or after ``prm[P_MAX_ITER]`` solves.
+    """
+    n = tens.shape[0]
+    alpha = prm[P_ALPHA]
+    beta = 0.25 * (1.0 - alpha) ** 2
+    gamma = 0.5 - alpha
+    bdt2 = beta * dt * dt
+    gdt = gamma * dt
+    w1 = 1.0 + alpha
+    uh = wk[_UH]
+    vh = wk[_VH]
+    ut = wk[_UT]
+    vt = wk[_VT]
+    fn = wk[_FN]
+    c_u = dt * dt * (0.5 - beta)
+    c_v = dt * (1.0 - gamma)
+    for j in range(n + 1):
+        uh[j] = u[j] + dt * v[j] + c_u * a[j]
+        vh[j] = v[j] + c_v * a[j]
+        fn[j] = force[j]
+    fbase = wk[_FB]
+    inertial_loads(zdd, fext, mdiag, moff, fbase)
+    max_iter = int(prm[P_MAX_ITER])
+    tol = prm[P_TOL]
+    r = wk[_R]
+    jd = wk[_JD]
+    jo = wk[_JO]
+    iters = 0
+    while True:
+        for j in range(n + 1):
+            ut[j] = uh[j] + bdt2 * a[j]
+            vt[j] = vh[j] + gdt * a[j]
+        n_slack = assemble(ut, vt, zd1, fbase, el, prm[P_C_DOWN], prm[P_C_UP],
+                           u_w, n_wake, force, wk[_KD], wk[_KO], wk[_CD], wk[_CO], tens)
+        # Residual; converged when the displacement update it implies (diagonal
+        # estimate |r_j|/J_jj) is below the tolerance.
+        converged = True
+        for j in range(1, n + 1):
+            res = mdiag[j] * a[j] - w1 * force[j] + alpha * fn[j]
+            if j > 1:
+                res += moff[j - 1] * a[j - 1]
+            if j < n:
+                res += moff[j] * a[j + 1]
+            r[j] = -res
+            jd[j] = mdiag[j] + w1 * (bdt2 * wk[_KD, j] + gdt * wk[_CD, j])
+            if bdt2 * abs(res) >= tol * jd[j]:
+                converged = False
+        if converged or iters == max_iter:
+            break
+        for j in range(1, n):
+            jo[j] = moff[j] + w1 * (bdt2 * wk[_KO, j] + gdt * wk[_CO, j])
+        _solve_tridiagonal(jd, jo, r, wk[_CP], wk[_DP], r, n)
+        for j in range(1, n + 1):
+            a[j] += r[j]
+        iters += 1
+    u[:] = ut
+    v[:] = vt
+    return iters, n_slack
+
+
+@njit
+def settle_forces(u, v, el, fext, mdiag, moff, prm, force, tens, wk):
+    """Forces and tensions of the state (u, v) with the sheave at rest and no wake; returns slack count."""
+    inertial_loads(0.0, fext, mdiag, moff, wk[_FB])
+    return assemble(u, v, 0.0, wk[_FB], el, prm[P_C_DOWN], prm[P_C_UP], 0.0, 0,
+                    force, wk[_KD], wk[_KO], wk[_CD], wk[_CO], tens)
+
+
+@njit
+def advance(n_sub, dt, zd0, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
+            parcels, st, wk):
+    """Advance ``n_sub`` steps of ``dt`` (s) with the sheave at Ż(τ) = zd0 + zdd·τ (z down).
+
+    Updates the wake parcels, the slack/snap bookkeeping and the outputs in ``st``.
+    A snap is counted each time the tether becomes fully taut again after some element
+    had been slack.
+    """
+    n = tens.shape[0]
+    wake_on = prm[P_WAKE_ON] > 0.0
+    m_node = mdiag[n]
+    u_w = st[S_WAKE_U]          # wake acting over the coming step
+    n_wake = int(st[S_WAKE_N])
+    u_w_step = u_w              # wake that acted over the last step taken
+    n_wake_step = n_wake
+    dm = 0.0
+    for k in range(n_sub):
+        zd_start = zd0 + zdd * k * dt
+        zd_end = zd_start + zdd * dt
+        dm = prm[P_DM_DOWN] if zd_start + v[n] > 0.0 else prm[P_DM_UP]
+        mdiag[n] = m_node + dm
+        u_end_old = u[n]
+        u_w_step, n_wake_step = u_w, n_wake
+        iters, n_slack = hht_substep(dt, zd_end, zdd, u, v, a, force, tens, el, fext, mdiag,
+                                     moff, prm, u_w, n_wake, wk)
+        if iters >= int(prm[P_MAX_ITER]):
+            st[S_NEWTON_FAIL] += 1.0
+        if iters > st[S_MAX_ITER]:
+            st[S_MAX_ITER] = iters
+        if wake_on:
+            dz_cage = 0.5 * (zd_start + zd_end) * dt + (u[n] - u_end_old)
+            u_w, n_wake = wake_advance(parcels, dt, prm[P_TAU], dz_cage, prm[P_CONTACT])
+            st[S_SINCE_RELEASE] += dt
+            if st[S_SINCE_RELEASE] >= prm[P_RELEASE]:
+                st[S_HEAD] = wake_release(parcels, int(st[S_HEAD]), zd_end + v[n], prm[P_V_MIN])
+                st[S_SINCE_RELEASE] -= prm[P_RELEASE]
+        slack = 1.0 if n_slack > 0 else 0.0
+        if st[S_SLACK] > 0.0 and slack == 0.0:
+            st[S_SNAPS] += 1.0
+        st[S_SLACK] = slack
+    mdiag[n] = m_node
+    zd = zd0 + zdd * n_sub * dt
+    st[S_TOP] = force[0] - moff[0] * a[1]
+    vc = zd + v[n]
+    c = prm[P_C_DOWN] if vc > 0.0 else prm[P_C_UP]
+    fw, _ = wake_force(u_w_step, n_wake_step, vc, prm[P_C_DOWN], prm[P_C_UP])
+    t_cage = prm[P_W_CAGE] - c * vc * abs(vc) + fw - (prm[P_M_CAGE] + dm) * (zdd + a[n])
+    st[S_CAGE_T] = t_cage if (t_cage > 0.0 and tens[n - 1] > 0.0) else 0.0
+    st[S_WAKE_U] = u_w
+    st[S_WAKE_N] = n_wake
+
+
+# Columns of the per-sample record written by advance_series.
+R_TOP, R_CAGE_T, R_U_END, R_V_END, R_A_END, R_SLACK, R_SNAPS = range(7)
+N_RECORD = 7
+
+
+@njit
+def advance_series(n_sub, dt, zd, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
+                   parcels, st, wk, record):
+    """Run ``advance`` once per input sample k (sheave Ż = zd[k], Z̈ = zdd[k], z down).
+
+    Each sample spans ``n_sub`` steps of ``dt``; the state at the end of sample k goes to
+    ``record[k]`` (columns ``R_*``). This is the FMU's do_step loop without the host.
+    """
+    n = tens.shape[0]
+    for k in range(zd.shape[0]):
+        advance(n_sub, dt, zd[k], zdd[k], u, v, a, force, tens, el, fext, mdiag, moff, prm,
+                parcels, st, wk)
+        record[k, R_TOP] = st[S_TOP]
+        record[k, R_CAGE_T] = st[S_CAGE_T]
+        record[k, R_U_END] = u[n]
+        record[k, R_V_END] = v[n]
+        record[k, R_A_END] = a[n]
+        record[k, R_SLACK] = st[S_SLACK]
+        record[k, R_SNAPS] = st[S_SNAPS]

@@ -1,0 +1,316 @@
+"""TetherCageModel: the vertically tethered cage driven by the ship's sheave motion.
+
+Interface conventions (what the FMU and the harness see):
+
+* inputs per step: sheave heave ``h`` (m, **up**), heave velocity (m/s, up) and,
+  optionally, heave acceleration (m/s², up). Internally z is positive down (MODEL.md),
+  so ``Z = −h``. When no acceleration is given it is estimated from successive velocity
+  samples, ``A_n = (V_n − V_{n−1})/h_{n−1}`` (a half-step lag; A = 0 on the first step).
+* Within a communication step ``[t, t+H]`` the sheave follows the consistent path
+  ``V(τ) = V_n + A_n·τ`` with ``A_n`` held. The tether is solved in the frame moving with
+  the sheave, so the sheave's *position* never enters the dynamics — only its velocity
+  (drag) and acceleration (inertia). A host holding inputs piecewise constant therefore
+  injects no displacement jumps (no ringing); the heave input only offsets the outputs.
+* outputs (after a step, at t + H): ``top_tension`` (N, force of the tether on the
+  sheave, + pulling it down: the reaction of the held top node, including that node's
+  share of the tether's weight, drag and inertia), ``cage_tension`` (T(L) of eq. 11, N,
+  from the cage's equation of motion; 0 while the last element is slack), ``cage_depth``
+  (m below the sheave), ``cage_heave``/``_velocity``/``_acceleration`` (up, from the
+  static equilibrium position), ``slack`` (some element slack now), ``snap_count``
+  (number of times the tether became fully taut again after some element was slack).
+
+The model starts in the exact static equilibrium of the discrete model (stretched
+positions from the static tension profile), so zero input gives a stationary solution.
+"""
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+from scipy.linalg import eigh_tridiagonal
+
+from models import tether_kernel as K
+from models.cage_wake import RELEASES_PER_DECAY_TIME, new_parcels
+from models.errors import InputError, ParameterError
+from models.tether_layout import TetherLayout
+from models.tether_params import TetherCageParameters
+
+NEWTON_TOLERANCE = 1e-9
+"""Newton stops when the displacement update is below this (m)."""
+
+NEWTON_MAX_ITER = 30
+
+WAKE_MIN_SPEED = 1e-3
+"""No wake parcels are released while the cage moves slower than this (m/s)."""
+
+_STATE_ARRAYS = ("u", "v", "a", "force", "tens", "parcels", "st", "host")
+# host scalars: time, previous input velocity (up), its step, previous-input flag,
+# heave/velocity/acceleration of the sheave at the end of the last step (up)
+_H_TIME, _H_PREV_V, _H_PREV_STEP, _H_HAS_PREV, _H_HEAVE, _H_VEL, _H_ACC = range(7)
+
+
+def sheave_acceleration(velocity, previous_velocity, previous_step):
+    """Backward-difference estimate of the sheave acceleration (m/s²) from velocity samples."""
+    return (velocity - previous_velocity) / previous_step
+
+
+class TetherCageModel:
+    """Lumped-mass tether + cage (+ wake), HHT-α integration; see the module docstring."""
+
+    def __init__(self, params: TetherCageParameters | None = None, layout: TetherLayout | None = None):
+        self.params = params if params is not None else TetherCageParameters()
+        self.params.validate()
+        self.layout = layout if layout is not None else TetherLayout.uniform(self.params)
+        p, lay = self.params, self.layout
+        n = lay.elements
+        self.n_elements = n
+        self.cage_mass = p.cage_mass + p.rov_mass
+        self.bottom_weight = p.cage_weight + p.rov_weight
+        self.el = np.empty((4, n))
+        self.el[0] = lay.axial_stiffness / lay.length
+        self.el[2] = 0.5 * p.water_density * lay.diameter * lay.drag_coefficient * lay.length
+        self.el[3] = 1.0 / lay.length
+        self.mdiag, self.moff = self._mass_matrix()
+        self.el[1] = self._kelvin_voigt_eta() / lay.length
+        self.fext = lay.point_weight.copy()
+        half_w = 0.5 * lay.weight_per_length * lay.length
+        self.fext[:-1] += half_w
+        self.fext[1:] += half_w
+        self.fext[-1] += self.bottom_weight
+        self.prm = np.zeros(K.N_PRM)
+        self.prm[K.P_W_CAGE] = self.bottom_weight
+        self.prm[K.P_C_DOWN] = p.cage_drag * p.wake_drag_factor_down
+        self.prm[K.P_C_UP] = p.cage_drag * p.wake_drag_factor_up
+        self.prm[K.P_M_CAGE] = self.cage_mass
+        self.prm[K.P_DM_DOWN] = p.wake_added_mass_down
+        self.prm[K.P_DM_UP] = p.wake_added_mass_up
+        self.prm[K.P_ALPHA] = p.hht_alpha
+        self.prm[K.P_TOL] = NEWTON_TOLERANCE
+        self.prm[K.P_MAX_ITER] = NEWTON_MAX_ITER
+        self.prm[K.P_WAKE_ON] = 1.0 if p.wake_enabled else 0.0
+        self.prm[K.P_TAU] = p.wake_decay_time
+        self.prm[K.P_CONTACT] = p.wake_contact_length
+        self.prm[K.P_RELEASE] = p.wake_decay_time / RELEASES_PER_DECAY_TIME
+        self.prm[K.P_V_MIN] = WAKE_MIN_SPEED
+        self.wk = np.zeros((K.N_WK, n + 1))
+        self.static_displacement = lay.static_displacements(self.bottom_weight)
+        self.reset()
+
+    # ------------------------------------------------------------------ set-up
+    def _mass_matrix(self):
+        lay = self.layout
+        ml = lay.mass_per_length * lay.length
+        mdiag = lay.point_mass.copy()
+        moff = np.zeros(lay.elements)
+        if self.params.consistent_mass:
+            mdiag[:-1] += ml / 3.0
+            mdiag[1:] += ml / 3.0
+            moff[:] = ml / 6.0
+        else:
+            mdiag[:-1] += ml / 2.0
+            mdiag[1:] += ml / 2.0
+        mdiag[-1] += self.cage_mass
+        return mdiag, moff
+
+    def fundamental_frequency(self) -> float:
+        """Lowest axial natural frequency (rad/s) of the discrete tether + cage, top held (lumped mass)."""
+        k = self.el[0]
+        lay = self.layout
+        ml = lay.mass_per_length * lay.length
+        m = lay.point_mass[1:].copy()
+        m[:-1] += 0.5 * (ml[:-1] + ml[1:])
+        m[-1] += 0.5 * ml[-1] + self.cage_mass
+        diag = np.append(k[:-1] + k[1:], k[-1]) / m
+        off = -k[1:] / np.sqrt(m[:-1] * m[1:])
+        lam = eigh_tridiagonal(diag, off, eigvals_only=True, select="i", select_range=(0, 0))
+        return math.sqrt(lam[0])
+
+    def _kelvin_voigt_eta(self) -> np.ndarray:
+        """η_i (N·s) so that the fundamental mode has ``tether.damping_ratio`` (η = 2ζ·EA/ω₁)."""
+        zeta = self.params.damping_ratio
+        if zeta == 0.0:
+            return np.zeros(self.n_elements)
+        return 2.0 * zeta * self.layout.axial_stiffness / self.fundamental_frequency()
+
+    def reset(self, heave: float = 0.0) -> None:
+        """Put the model at rest in static equilibrium with the sheave at ``heave`` (m, up)."""
+        n = self.n_elements
+        self.u = self.static_displacement.copy()
+        self.v = np.zeros(n + 1)
+        self.a = np.zeros(n + 1)
+        self.force = np.zeros(n + 1)
+        self.tens = np.zeros(n)
+        self.parcels = new_parcels()
+        self.st = np.zeros(K.N_ST)
+        self.host = np.zeros(7)
+        self.host[_H_HEAVE] = heave
+        K.settle_forces(self.u, self.v, self.el, self.fext, self.mdiag, self.moff, self.prm,
+                        self.force, self.tens, self.wk)
+        K.advance(0, 0.0, 0.0, 0.0, self.u, self.v, self.a, self.force, self.tens, self.el, self.fext,
+                  self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk)
+
+    # ---------------------------------------------------------------- stepping
+    def _substeps(self, step_size: float) -> tuple[int, float]:
+        n_sub = max(1, math.ceil(step_size / self.params.max_step - 1e-9))
+        return n_sub, step_size / n_sub
+
+    def _acceleration(self, velocity: float, acceleration: float | None) -> float:
+        if acceleration is not None:
+            return acceleration
+        if self.host[_H_HAS_PREV] == 0.0:
+            return 0.0
+        return sheave_acceleration(velocity, self.host[_H_PREV_V], self.host[_H_PREV_STEP])
+
+    def step(self, step_size: float, heave: float, heave_velocity: float,
+             heave_acceleration: float | None = None) -> None:
+        """Advance by ``step_size`` (s) from the sheave state at the start of the step (up, SI)."""
+        for name, value in (("ship.heave", heave), ("ship.heave_velocity", heave_velocity),
+                            ("ship.heave_acceleration", heave_acceleration)):
+            if value is not None and not math.isfinite(value):
+                raise InputError(name, f"must be finite, got {value!r}")
+        if not (step_size > 0.0 and math.isfinite(step_size)):
+            raise InputError("step_size", f"must be > 0 and finite, got {step_size!r}")
+        acc = self._acceleration(heave_velocity, heave_acceleration)
+        n_sub, dt = self._substeps(step_size)
+        K.advance(n_sub, dt, -heave_velocity, -acc, self.u, self.v, self.a, self.force, self.tens,
+                  self.el, self.fext, self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk)
+        h = self.host
+        h[_H_TIME] += step_size
+        h[_H_PREV_V], h[_H_PREV_STEP], h[_H_HAS_PREV] = heave_velocity, step_size, 1.0
+        h[_H_HEAVE] = heave + heave_velocity * step_size + 0.5 * acc * step_size ** 2
+        h[_H_VEL] = heave_velocity + acc * step_size
+        h[_H_ACC] = acc
+
+    def run(self, step_size: float, heave: np.ndarray, heave_velocity: np.ndarray,
+            heave_acceleration: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Drive the model with sampled sheave motion (one sample per step, up, SI).
+
+        Equivalent to calling ``step`` once per sample, but the loop runs compiled. Returns
+        the outputs after each step (arrays named like the properties of this class, and
+        ``time`` at the end of each step).
+        """
+        heave = np.asarray(heave, dtype=float)
+        vel = np.asarray(heave_velocity, dtype=float)
+        for name, arr in (("ship.heave", heave), ("ship.heave_velocity", vel),
+                          ("ship.heave_acceleration", heave_acceleration)):
+            if arr is not None:
+                bad = np.flatnonzero(~np.isfinite(np.asarray(arr, dtype=float)))
+                if bad.size:
+                    raise InputError(name, f"sample {bad[0]} is not finite")
+        if heave_acceleration is None:
+            prev_v = np.concatenate([[self.host[_H_PREV_V]], vel[:-1]])
+            prev_step = np.full(vel.size, step_size)
+            prev_step[0] = self.host[_H_PREV_STEP] if self.host[_H_HAS_PREV] else 1.0
+            acc = sheave_acceleration(vel, prev_v, prev_step)
+            if not self.host[_H_HAS_PREV]:
+                acc[0] = 0.0
+        else:
+            acc = np.asarray(heave_acceleration, dtype=float)
+        n_sub, dt = self._substeps(step_size)
+        record = np.empty((heave.size, K.N_RECORD))
+        K.advance_series(n_sub, dt, -vel, -acc, self.u, self.v, self.a, self.force, self.tens, self.el,
+                         self.fext, self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk, record)
+        h = self.host
+        t0 = h[_H_TIME]
+        h[_H_TIME] += step_size * heave.size
+        h[_H_PREV_V], h[_H_PREV_STEP], h[_H_HAS_PREV] = vel[-1], step_size, 1.0
+        heave_end = heave + vel * step_size + 0.5 * acc * step_size ** 2
+        vel_end = vel + acc * step_size
+        h[_H_HEAVE], h[_H_VEL], h[_H_ACC] = heave_end[-1], vel_end[-1], acc[-1]
+        u_end = record[:, K.R_U_END]
+        return dict(time=t0 + step_size * np.arange(1, heave.size + 1),
+                    top_tension=record[:, K.R_TOP], cage_tension=record[:, K.R_CAGE_T],
+                    cage_depth=self.layout.total_length + u_end,
+                    cage_heave=heave_end - (u_end - self.static_displacement[-1]),
+                    cage_heave_velocity=vel_end - record[:, K.R_V_END],
+                    cage_heave_acceleration=acc - record[:, K.R_A_END],
+                    slack=record[:, K.R_SLACK] > 0.0, snap_count=record[:, K.R_SNAPS].astype(int))
+
+    # ----------------------------------------------------------------- outputs
+
+    @property
+    def top_tension(self) -> float:
+        """Force of the tether on the sheave (N, + pulls it down)."""
+        return float(self.st[K.S_TOP])
+
+    @property
+    def cage_tension(self) -> float:
+        """Tension at the cage termination T(L) (N)."""
+        return float(self.st[K.S_CAGE_T])
+
+    @property
+    def cage_depth(self) -> float:
+        """Depth of the cage below the sheave (m, + down)."""
+        return float(self.layout.total_length + self.u[self.n_elements])
+
+    @property
+    def cage_heave(self) -> float:
+        """Cage heave from its static position (m, up)."""
+        return float(self.host[_H_HEAVE] - (self.u[self.n_elements] - self.static_displacement[-1]))
+
+    @property
+    def cage_heave_velocity(self) -> float:
+        """Cage heave velocity (m/s, up)."""
+        return float(self.host[_H_VEL] - self.v[self.n_elements])
+
+    @property
+    def cage_heave_acceleration(self) -> float:
+        """Cage heave acceleration (m/s², up)."""
+        return float(self.host[_H_ACC] - self.a[self.n_elements])
+
+    @property
+    def slack(self) -> bool:
+        """Some element is slack now."""
+        return bool(self.st[K.S_SLACK] > 0.0)
+
+    @property
+    def snap_count(self) -> int:
+        """Snap events so far (the tether fully taut again after some element was slack)."""
+        return int(self.st[K.S_SNAPS])
+
+    OUTPUTS = ("top_tension", "cage_tension", "cage_depth", "cage_heave", "cage_heave_velocity",
+               "cage_heave_acceleration", "slack", "snap_count")
+
+    def outputs(self) -> dict:
+        """Current outputs by name (see the module docstring), SI units."""
+        return {name: getattr(self, name) for name in self.OUTPUTS}
+
+    @property
+    def time(self) -> float:
+        """Time since the start (s)."""
+        return float(self.host[_H_TIME])
+
+    @property
+    def newton_failures(self) -> int:
+        """Steps whose Newton iteration reached its limit (should stay 0)."""
+        return int(self.st[K.S_NEWTON_FAIL])
+
+    @property
+    def element_tensions(self) -> np.ndarray:
+        """Tension of each element now (N)."""
+        return self.tens.copy()
+
+    # ------------------------------------------------------------------- state
+    def get_state(self) -> dict[str, np.ndarray]:
+        """A deep copy of everything that evolves; ``set_state`` restores it bit for bit."""
+        return {name: getattr(self, name).copy() for name in _STATE_ARRAYS}
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        for name in _STATE_ARRAYS:
+            target = getattr(self, name)
+            source = np.asarray(state[name])
+            if source.shape != target.shape:
+                raise ParameterError("fmu_state", f"{name} has shape {source.shape}, expected {target.shape}")
+            np.copyto(target, source)
+
+    @staticmethod
+    def state_to_bytes(state: dict[str, np.ndarray]) -> bytes:
+        buf = io.BytesIO()
+        np.savez(buf, **state)
+        return buf.getvalue()
+
+    @staticmethod
+    def state_from_bytes(data: bytes) -> dict[str, np.ndarray]:
+        with np.load(io.BytesIO(data), allow_pickle=False) as z:
+            return {name: z[name] for name in z.files}
