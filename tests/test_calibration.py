@@ -1,0 +1,199 @@
+"""Tests of harness.calibration: recovery of known coefficients from synthetic records."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from harness import calibration
+from harness.calibration import Estimate
+
+# ROPOS, Table 1 of the paper
+W_TETHER = 25.4  # N/m
+W_CAGE = 43_200.0  # N
+M_CAGE = 7750.0  # kg
+CV_CAGE = 8150.0  # kg/m
+MASS_PER_LENGTH = 3.01  # kg/m
+WAVE_SPEED = 3870.0  # m/s
+
+
+def coverage_bounds(trials, level=0.95):
+    """±3 binomial standard deviations about the nominal coverage."""
+    sigma = math.sqrt(level * (1 - level) / trials)
+    return level - 3 * sigma, level + 3 * sigma
+
+
+# ---------------------------------------------------------------------------------------
+# The least-squares engine
+# ---------------------------------------------------------------------------------------
+
+def test_least_squares_interval_has_its_nominal_coverage():
+    rng = np.random.default_rng(0)
+    x = np.linspace(0.0, 10.0, 8)
+    design = np.column_stack([np.ones_like(x), x])
+    trials = 600
+    hits = np.zeros(2)
+    for _ in range(trials):
+        intercept, slope = calibration.least_squares(design, 2.0 + 3.0 * x
+                                                     + rng.standard_normal(8))
+        hits += [intercept.contains(2.0), slope.contains(3.0)]
+    low, high = coverage_bounds(trials)
+    # 6 residual degrees of freedom: a normal quantile instead of t would give ~90 %.
+    assert np.all((low < hits / trials) & (hits / trials < high))
+
+
+def test_least_squares_rejects_degenerate_problems():
+    x = np.arange(5.0)
+    with pytest.raises(ValueError, match="collinear"):
+        calibration.least_squares(np.column_stack([x, 2 * x]), x)
+    with pytest.raises(ValueError, match="more than"):
+        calibration.least_squares(np.column_stack([x, x**2])[:2], x[:2])
+    with pytest.raises(ValueError, match="finite"):
+        calibration.least_squares(np.column_stack([np.ones(5), x]), np.array([0, 1, np.nan, 3, 4]))
+
+
+# ---------------------------------------------------------------------------------------
+# Static weights: T = W_CG + W L
+# ---------------------------------------------------------------------------------------
+
+def static_survey(rng, stations, noise=500.0):
+    lengths = np.linspace(218.0, 1730.0, stations)
+    return lengths, W_CAGE + W_TETHER * lengths + noise * rng.standard_normal(stations)
+
+
+def test_static_weights_recovered_within_intervals_that_shrink():
+    rng = np.random.default_rng(1)
+    fit = calibration.fit_static_weights(*static_survey(rng, 12))
+    assert fit.weight_per_length.contains(W_TETHER)
+    assert fit.cage_weight.contains(W_CAGE)
+    # Half-widths averaged over 100 surveys: 4x the stations gives 1/2 the standard
+    # error and a smaller t quantile (2.23 -> 2.01 for 10 -> 46 dof): ratio ≈ 0.45.
+    widths = {n: np.mean([calibration.fit_static_weights(*static_survey(rng, n))
+                          .weight_per_length.half_width for _ in range(100)])
+              for n in (12, 48)}
+    assert 0.38 < widths[48] / widths[12] < 0.52
+
+
+def test_static_weight_coverage():
+    rng = np.random.default_rng(2)
+    trials = 400
+    hits = sum(calibration.fit_static_weights(*static_survey(rng, 10))
+               .weight_per_length.contains(W_TETHER) for _ in range(trials))
+    low, high = coverage_bounds(trials)
+    assert low < hits / trials < high
+
+
+# ---------------------------------------------------------------------------------------
+# Cage coefficients: W_CG - T = M z̈ + CV |ż| ż  (z down)
+# ---------------------------------------------------------------------------------------
+
+def forcing(t):
+    """W_CG - T [N]: wave-band tension fluctuation giving cage speeds ~0.6 m/s."""
+    return 9000.0 * np.sin(2 * math.pi * 0.12 * t) + 6000.0 * np.sin(2 * math.pi * 0.21 * t + 1.0)
+
+
+def cage_record(duration, dt=0.1):
+    """Cage velocity and acceleration (z down) from M z̈ + CV|ż|ż = W_CG - T, T known."""
+    t = np.arange(0.0, duration, dt)
+    solution = solve_ivp(lambda time, v: (forcing(time) - CV_CAGE * np.abs(v) * v) / M_CAGE,
+                         (0.0, duration), [0.0], t_eval=t, rtol=1e-10, atol=1e-12)
+    velocity = solution.y[0]
+    acceleration = (forcing(t) - CV_CAGE * np.abs(velocity) * velocity) / M_CAGE
+    return t, velocity, acceleration, W_CAGE - forcing(t)
+
+
+def test_cage_coefficients_recovered_within_intervals_that_shrink():
+    rng = np.random.default_rng(3)
+    fits = {}
+    for duration in (200.0, 800.0):
+        _, velocity, acceleration, tension = cage_record(duration)
+        noisy = tension + 300.0 * rng.standard_normal(len(tension))  # load-cell noise
+        fits[duration] = calibration.fit_cage_coefficients(noisy, acceleration, velocity,
+                                                           W_CAGE)
+        assert fits[duration].virtual_mass.contains(M_CAGE)
+        assert fits[duration].drag.contains(CV_CAGE)
+    # 4x the record, stationary forcing: half-widths halve (n = 2000 -> 8000, s² fixed).
+    for name in ("virtual_mass", "drag"):
+        ratio = getattr(fits[800.0], name).half_width / getattr(fits[200.0], name).half_width
+        assert 0.4 < ratio < 0.6
+
+
+def test_cage_coefficient_coverage_and_heave_up_conversion():
+    _, velocity, acceleration, tension = cage_record(200.0)
+    rng = np.random.default_rng(4)
+    trials = 300
+    hits = np.zeros(2)
+    for _ in range(trials):
+        fit = calibration.fit_cage_coefficients(tension + 300.0 * rng.standard_normal(len(tension)),
+                                                acceleration, velocity, W_CAGE)
+        hits += [fit.virtual_mass.contains(M_CAGE), fit.drag.contains(CV_CAGE)]
+    low, high = coverage_bounds(trials)
+    assert np.all((low < hits / trials) & (hits / trials < high))
+    noisy = tension + 300.0 * rng.standard_normal(len(tension))
+    down = calibration.fit_cage_coefficients(noisy, acceleration, velocity, W_CAGE)
+    up = calibration.fit_cage_coefficients(noisy, -acceleration, -velocity, W_CAGE,
+                                           positive="up")
+    assert up == down
+    wrong = calibration.fit_cage_coefficients(noisy, -acceleration, -velocity, W_CAGE)
+    assert wrong.virtual_mass.value < 0 and wrong.drag.value < 0  # the sign matters
+    with pytest.raises(ValueError):
+        calibration.fit_cage_coefficients(noisy, acceleration, velocity, W_CAGE,
+                                          positive="sideways")
+
+
+# ---------------------------------------------------------------------------------------
+# Strain-wave speed and axial stiffness
+# ---------------------------------------------------------------------------------------
+
+def test_wave_speed_from_echo_times_with_a_missing_echo():
+    length = 1730.0
+    round_trip = 2 * length / WAVE_SPEED
+    rng = np.random.default_rng(5)
+    orders = np.array([0, 1, 2, 4, 5, 6])  # echo 3 was not picked
+    times = 627.0 + round_trip * orders + 0.002 * rng.standard_normal(6)
+    c = calibration.wave_speed_from_echoes(times, length, orders=orders)
+    assert c.contains(WAVE_SPEED)
+    assert c.low < c.value < c.high
+    # timing jitter 2 ms on a 0.89 s round trip over 6 spans: ≈ 0.1 %
+    assert c.value == pytest.approx(WAVE_SPEED, rel=0.003)
+    with pytest.raises(ValueError):
+        calibration.wave_speed_from_echoes(times[:2], length)
+
+
+def tip_mass_rod_frequencies(orders, length):
+    """Natural frequencies [Hz] of a rod fixed at the top with the cage at its tip:
+    x tan x = mL/M_CG, x = ωL/c, the root in (nπ, nπ + π/2) for order n."""
+    ratio = MASS_PER_LENGTH * length / M_CAGE
+    roots = [brentq(lambda x: x * math.tan(x) - ratio, n * math.pi + 1e-12,
+                    n * math.pi + math.pi / 2 - 1e-9) for n in orders]
+    return np.array(roots) * WAVE_SPEED / (2 * math.pi * length)
+
+
+def test_wave_speed_from_harmonic_spacing():
+    length = 1730.0
+    # The paper's observed 2nd-4th natural frequencies, 1.17, 2.24, 3.36 Hz: the
+    # continuum rod with the Table 1 coefficients gives them within 2 % (1.6 % worst,
+    # inside the 3 % uncertainty of EA).
+    paper_modes = tip_mass_rod_frequencies([1, 2, 3], length)
+    assert paper_modes == pytest.approx([1.17, 2.24, 3.36], rel=0.02)
+    low_order = calibration.wave_speed_from_harmonics(paper_modes, length)
+    # documented bias mL/(M π² n(n+1)) averaged over the two spans: 2.3 % (exact 2.0 %)
+    assert 1 - low_order.value / WAVE_SPEED == pytest.approx(0.02, abs=0.004)
+    high_order = calibration.wave_speed_from_harmonics(
+        tip_mass_rod_frequencies(range(10, 16), length), length)
+    assert high_order.value == pytest.approx(WAVE_SPEED, rel=1e-3)  # deficit 0.045 %
+
+
+def test_axial_stiffness_from_wave_speed():
+    c = Estimate(WAVE_SPEED, WAVE_SPEED - 50.0, WAVE_SPEED + 50.0, 0.95)
+    stiffness = calibration.axial_stiffness(c, MASS_PER_LENGTH, 0.06)
+    assert stiffness.value == pytest.approx(MASS_PER_LENGTH * WAVE_SPEED**2, rel=1e-12)
+    relative = math.hypot(0.06 / MASS_PER_LENGTH, 2 * 50.0 / WAVE_SPEED)
+    assert stiffness.half_width == pytest.approx(relative * stiffness.value, rel=1e-12)
+    # The paper's Table 1 EA = 45.5 ± 1.4 MN holds m c² = 45.1 MN.
+    assert Estimate(45.5e6, 44.1e6, 46.9e6, 0.95).contains(stiffness.value)
+    exact_c = calibration.axial_stiffness(Estimate(WAVE_SPEED, WAVE_SPEED, WAVE_SPEED, 0.95),
+                                          MASS_PER_LENGTH, 0.06)
+    assert exact_c.half_width / exact_c.value == pytest.approx(0.06 / MASS_PER_LENGTH)
