@@ -4,7 +4,7 @@ The paper gives only a description; this is the design implemented here.
 
 Frame and signs: z positive DOWN (the tether frame), velocities in m/s, positions in m.
 
-* **Release.** Every ``release_interval`` seconds (τ/40 by default, so the wake is
+* **Release.** Every ``release_interval`` seconds (τ/30 ≈ 0.1 s, so the wake is
   resolved independently of the integration step), while the cage moves faster than
   ``v_min``, one parcel is released at the cage's *lee face* (the face behind the cage
   with respect to its motion) with the cage's absolute velocity ``w0 = ż_c``. It
@@ -21,15 +21,19 @@ Frame and signs: z positive DOWN (the tether frame), velocities in m/s, position
 * **Contact.** A parcel acts on the cage while ``0 < p < contact_length`` (the vertical
   extent of the cage; the paper's length scale, 2.9 m ≈ cage height). Once
   ``p ≥ contact_length`` it has passed through the cage and is dropped. Parcels older
-  than four decay times (2 % of their momentum left) are overwritten (ring buffer).
-* **Force.** With ``u_w`` the mean velocity of the parcels in contact, an additional
-  force acts on the lee side, along the velocity difference:
-  ``F_w = C·(u_w − ż_c)·|u_w − ż_c|`` (N, + down), ``C`` the cage's quadratic drag
-  coefficient for the direction of the relative flow (``cage.drag`` times the up/down
-  factor). A decelerating cage is pushed on by the water it set moving (momentum from
-  wake to cage); a cage reversing through its own wake is braked harder (momentum from
-  cage to wake) — the two mechanisms the paper uses to explain its Fig. 7.
-  The force is evaluated from the parcel state at the start of each step (explicit in
+  than three decay times (5 % of their momentum left) are overwritten (ring buffer).
+* **Force.** The cage's quadratic drag acts on its velocity relative to the water it
+  meets: ``F = −C·|ż_c − u_w|·(ż_c − u_w)`` (N, + down), with ``u_w`` the mean velocity
+  of the parcels in contact (still water, ``u_w = 0``, when none) and ``C`` the cage drag
+  coefficient for the direction of the relative motion (``cage.drag`` times the up/down
+  factor). Against still-water drag this is the paper's additional lee-side force,
+  driven by the velocity difference between cage and parcel: a decelerating cage that
+  its wake overtakes feels less drag (momentum from the wake to the cage); a cage
+  reversing through its own wake feels more (momentum from the cage to the wake). At
+  low frequency the wake has decayed before the reversal and the first effect wins
+  (larger response), at high frequency the second (smaller response) — the paper's
+  Fig. 7, with the two curves crossing near 0.17 Hz at 1730 m; ``tests/test_wake.py``
+  checks this. The force uses the parcel state at the start of each step (explicit in
   the wake, implicit in the cage velocity).
 
 All functions are numba-compiled and work on preallocated arrays (no allocation per
@@ -44,10 +48,10 @@ import numpy as np
 
 from models.jit import njit
 
-RELEASES_PER_DECAY_TIME = 40
-"""Parcels released per decay time τ: the wake's time resolution is τ/40."""
+RELEASES_PER_DECAY_TIME = 30
+"""Parcels released per decay time τ: the wake's time resolution is τ/30."""
 
-LIFETIME_DECAY_TIMES = 4.0
+LIFETIME_DECAY_TIMES = 3.0
 """Parcels are forgotten after this many decay times."""
 
 
@@ -62,16 +66,19 @@ def new_parcels() -> np.ndarray:
 
 @njit(inline="always")
 def wake_force(u_w, count, cage_velocity, c_down, c_up):
-    """Lee-side wake force on the cage (N, + down) and its derivative w.r.t. cage velocity.
+    """Wake correction to the cage drag (N, + down) and its derivative w.r.t. cage velocity.
 
-    ``c_down`` applies when the relative flow pushes the cage up (cage moving down
-    through the water), ``c_up`` when it pushes it down, as for the cage's own drag.
+    Total cage drag = still-water drag + this = ``−C·|ż_c − u_w|·(ż_c − u_w)``. The drag
+    coefficient is ``c_down`` when the cage moves down through the water it meets,
+    ``c_up`` when it moves up.
     """
     if count == 0:
         return 0.0, 0.0
-    dv = u_w - cage_velocity
-    c = c_up if dv > 0.0 else c_down
-    return c * dv * abs(dv), -2.0 * c * abs(dv)
+    rel = cage_velocity - u_w
+    c_rel = c_down if rel > 0.0 else c_up
+    c_abs = c_down if cage_velocity > 0.0 else c_up
+    force = c_abs * cage_velocity * abs(cage_velocity) - c_rel * rel * abs(rel)
+    return force, 2.0 * (c_abs * abs(cage_velocity) - c_rel * abs(rel))
 
 
 @njit(inline="always")

@@ -3,7 +3,8 @@
 Hosts unpack an FMU into a fresh temporary folder on every load, so numba's default
 cache (keyed on the source file's *folder*) would miss every time and each load would
 pay the full JIT compile (several seconds). The locator below keys the cache on the
-*content* of the source file instead, and keeps it in the user's cache folder
+*content* of the package's source files instead (any change to any of them invalidates
+every kernel, since kernels inline functions from other modules), and keeps it in the user's cache folder
 (``$TETHERSIM_CACHE_DIR``, else ``$XDG_CACHE_HOME/tethersim/numba``, else
 ``~/.cache/tethersim/numba``), so a second load of the same FMU — wherever it is
 unpacked — reuses the compiled code. It only handles files of this ``models`` package;
@@ -14,6 +15,7 @@ Use ``from models.jit import njit`` in kernel modules (instead of ``numba.njit``
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -33,14 +35,24 @@ def cache_dir() -> Path:
     return Path(base) / "tethersim" / "numba"
 
 
+@functools.lru_cache(maxsize=None)
+def _package_digest() -> str:
+    """Hash of every source file of this package: kernels inline functions from other
+    modules, so a change anywhere must invalidate every cached kernel."""
+    digest = hashlib.sha1()
+    for path in sorted(_PACKAGE_DIR.rglob("*.py")):
+        digest.update(path.relative_to(_PACKAGE_DIR).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
 class _ContentKeyedCacheLocator(caching.UserProvidedCacheLocator):
     """Cache locator keyed on the source file's content hash, for ``models`` files."""
 
     def __init__(self, py_func, py_file):
         self._py_file = py_file
         self._lineno = py_func.__code__.co_firstlineno
-        digest = hashlib.sha1(Path(py_file).read_bytes()).hexdigest()
-        self._cache_path = str(cache_dir() / f"{Path(py_file).stem}_{digest}")
+        self._cache_path = str(cache_dir() / f"{Path(py_file).stem}_{_package_digest()}")
 
     @classmethod
     def from_function(cls, py_func, py_file):

@@ -18,7 +18,11 @@ frequency), which matters after snap loads. Newton handles the tension-only rule
 (semi-smooth: the tangent of a slack element is zero) and the quadratic drag.
 
 Tension-only elements with optional Kelvin–Voigt damping: element ``i`` carries
-``T_i = max(0, EA_i·ε_i + η_i·ε̇_i)`` while ``ε_i > 0``, else 0.
+``T_i = max(0, EA_i·ε_i + r(ε_i)·η_i·ε̇_i)`` while ``ε_i > 0``, else 0. The damper's
+onset ``r(ε) = min(1, ε/ε_on)``, ``ε_on = KV_ONSET_STRAIN = 1e-5`` (1 % of the static
+strain at the cage end, 0.35 mm over a 35 m element), keeps T continuous when a slack
+element snaps taut with ``ε̇ > 0``; with the damper switched on in a jump the implicit
+equations of that step have no solution and Newton cycles between slack and taut.
 
 Consistent nodal drag loads (paper eq. 9): the Galerkin integral of ``v|v|`` with ``v``
 linear over the element is evaluated *exactly* (``galerkin_vabsv``). When both end
@@ -34,9 +38,11 @@ Arrays (all float64), N elements, N + 1 nodes:
 point weights, the cage weight. ``mdiag`` (N+1), ``moff`` (N): the tridiagonal mass
 matrix (kg; ``moff = 0`` for lumped mass), cage mass included in ``mdiag[N]``.
 ``prm``: scalar parameters, indices ``P_*``. ``st``: scalar state/outputs, ``S_*``.
-``wk`` (14, N+1): work space.
+``wk`` (N_WK, N+1): work space.
 """
 from __future__ import annotations
+
+import math
 
 from models.cage_wake import wake_advance, wake_force, wake_release
 from models.jit import njit
@@ -56,7 +62,8 @@ P_TAU = 10          # wake decay time, s
 P_CONTACT = 11      # wake contact length, m
 P_RELEASE = 12      # wake parcel release interval, s
 P_V_MIN = 13        # no parcels below this cage speed, m/s
-N_PRM = 14
+P_SNAP_MERGE = 14   # re-tensions closer than this to the last snap belong to it, s
+N_PRM = 15
 
 # st indices
 S_SLACK = 0         # 1.0 while some element is slack
@@ -69,11 +76,18 @@ S_CAGE_T = 6        # tension at the cage termination T(L), N
 S_WAKE_U = 7        # mean wake velocity in contact, m/s (+ down)
 S_WAKE_N = 8        # parcels in contact
 S_MAX_ITER = 9      # largest Newton iteration count used
-N_ST = 10
+S_SINCE_SNAP = 10   # time since the last re-tension, s
+N_ST = 11
 
 # wk rows
-_UH, _VH, _UT, _VT, _FN, _KD, _KO, _CD, _CO, _R, _JD, _JO, _CP, _DP, _FB = range(15)
-N_WK = 15
+_UH, _VH, _UT, _VT, _FN, _KD, _KO, _CD, _CO, _R, _JD, _JO, _CP, _DP, _FB, _AOLD, _DX = range(17)
+N_WK = 17
+
+KV_ONSET_STRAIN = 1e-5
+"""Strain over which the Kelvin-Voigt damper engages after an element turns taut (see module doc)."""
+
+_MIN_LINE_STEP = 1.0 / 256.0
+"""Smallest fraction of a Newton step the line search tries before accepting it anyway."""
 
 _SIXTH = 1.0 / 6.0
 _TWELFTH = 1.0 / 12.0
@@ -132,14 +146,27 @@ def assemble(ut, vt, zd, fbase, el, c_down, c_up, u_w, n_wake, force, kd, ko, cd
         d = ut[i + 1] - ut[i]
         t = 0.0
         if d > 0.0:
-            t = el[0, i] * d + el[1, i] * (vt[i + 1] - vt[i])
+            k = el[0, i]
+            t = k * d
+            c = el[1, i]
+            if c > 0.0:
+                damping = c * (vt[i + 1] - vt[i])
+                eps = d * el[3, i]
+                if eps < KV_ONSET_STRAIN:
+                    # Damper engages over the first KV_ONSET_STRAIN of strain (continuity).
+                    ramp = eps / KV_ONSET_STRAIN
+                    if damping > 0.0:
+                        k += damping * el[3, i] / KV_ONSET_STRAIN
+                    damping *= ramp
+                    c *= ramp
+                t += damping
             if t > 0.0:
-                kd[i] += el[0, i]
-                kd[i + 1] += el[0, i]
-                ko[i] -= el[0, i]
-                cd[i] += el[1, i]
-                cd[i + 1] += el[1, i]
-                co[i] -= el[1, i]
+                kd[i] += k
+                kd[i + 1] += k
+                ko[i] -= k
+                cd[i] += c
+                cd[i + 1] += c
+                co[i] -= c
             else:
                 t = 0.0
         if t == 0.0:
@@ -192,6 +219,8 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
     ``force`` holds F at the start of the step on entry and F at its end on exit (``tens``
     the element tensions there). Newton stops when the residual implies a displacement
     update below ``prm[P_TOL]`` (diagonal estimate), or after ``prm[P_MAX_ITER]`` solves.
+    A backtracking line search on the largest nodal force residual keeps the semi-smooth
+    iteration from cycling when elements switch between slack and taut.
     """
     n = tens.shape[0]
     alpha = prm[P_ALPHA]
@@ -218,7 +247,11 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
     r = wk[_R]
     jd = wk[_JD]
     jo = wk[_JO]
+    a_old = wk[_AOLD]
+    dx = wk[_DX]
     iters = 0
+    norm_prev = math.inf
+    step = 1.0
     while True:
         for j in range(n + 1):
             ut[j] = uh[j] + bdt2 * a[j]
@@ -228,6 +261,7 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
         # Residual; converged when the displacement update it implies (diagonal
         # estimate |r_j|/J_jj) is below the tolerance.
         converged = True
+        norm = 0.0
         for j in range(1, n + 1):
             res = mdiag[j] * a[j] - w1 * force[j] + alpha * fn[j]
             if j > 1:
@@ -238,13 +272,26 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
             jd[j] = mdiag[j] + w1 * (bdt2 * wk[_KD, j] + gdt * wk[_CD, j])
             if bdt2 * abs(res) >= tol * jd[j]:
                 converged = False
+            if abs(res) > norm:
+                norm = abs(res)
         if converged or iters == max_iter:
             break
+        if norm > (1.0 - 1e-4 * step) * norm_prev and step > _MIN_LINE_STEP:
+            # Not enough decrease (a slack/taut switch or the drag kink overshot):
+            # backtrack along the last Newton direction.
+            step *= 0.5
+            for j in range(1, n + 1):
+                a[j] = a_old[j] + step * dx[j]
+            continue
         for j in range(1, n):
             jo[j] = moff[j] + w1 * (bdt2 * wk[_KO, j] + gdt * wk[_CO, j])
         _solve_tridiagonal(jd, jo, r, wk[_CP], wk[_DP], r, n)
         for j in range(1, n + 1):
+            a_old[j] = a[j]
+            dx[j] = r[j]
             a[j] += r[j]
+        norm_prev = norm
+        step = 1.0
         iters += 1
     u[:] = ut
     v[:] = vt
@@ -265,8 +312,9 @@ def advance(n_sub, dt, zd0, zdd, u, v, a, force, tens, el, fext, mdiag, moff, pr
     """Advance ``n_sub`` steps of ``dt`` (s) with the sheave at Ż(τ) = zd0 + zdd·τ (z down).
 
     Updates the wake parcels, the slack/snap bookkeeping and the outputs in ``st``.
-    A snap is counted each time the tether becomes fully taut again after some element
-    had been slack.
+    A snap is the tether becoming fully taut again after some element had been slack;
+    re-tensions within ``prm[P_SNAP_MERGE]`` (the strain-wave round trip 2L/c) of the
+    previous one are its echoes and belong to the same snap event.
     """
     n = tens.shape[0]
     wake_on = prm[P_WAKE_ON] > 0.0
@@ -297,8 +345,11 @@ def advance(n_sub, dt, zd0, zdd, u, v, a, force, tens, el, fext, mdiag, moff, pr
                 st[S_HEAD] = wake_release(parcels, int(st[S_HEAD]), zd_end + v[n], prm[P_V_MIN])
                 st[S_SINCE_RELEASE] -= prm[P_RELEASE]
         slack = 1.0 if n_slack > 0 else 0.0
+        st[S_SINCE_SNAP] += dt
         if st[S_SLACK] > 0.0 and slack == 0.0:
-            st[S_SNAPS] += 1.0
+            if st[S_SINCE_SNAP] > prm[P_SNAP_MERGE]:
+                st[S_SNAPS] += 1.0
+            st[S_SINCE_SNAP] = 0.0
         st[S_SLACK] = slack
     mdiag[n] = m_node
     zd = zd0 + zdd * n_sub * dt

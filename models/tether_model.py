@@ -17,7 +17,9 @@ Interface conventions (what the FMU and the harness see):
   from the cage's equation of motion; 0 while the last element is slack), ``cage_depth``
   (m below the sheave), ``cage_heave``/``_velocity``/``_acceleration`` (up, from the
   static equilibrium position), ``slack`` (some element slack now), ``snap_count``
-  (number of times the tether became fully taut again after some element was slack).
+  (snap events: the tether fully taut again after some element was slack; re-tensions
+within one strain-wave round trip 2L/c of the previous one are its echoes, not new
+events).
 
 The model starts in the exact static equilibrium of the discrete model (stretched
 positions from the static tension profile), so zero input gives a stationary solution.
@@ -93,6 +95,7 @@ class TetherCageModel:
         self.prm[K.P_CONTACT] = p.wake_contact_length
         self.prm[K.P_RELEASE] = p.wake_decay_time / RELEASES_PER_DECAY_TIME
         self.prm[K.P_V_MIN] = WAKE_MIN_SPEED
+        self.prm[K.P_SNAP_MERGE] = self.round_trip_time()
         self.wk = np.zeros((K.N_WK, n + 1))
         self.static_displacement = lay.static_displacements(self.bottom_weight)
         self.reset()
@@ -126,6 +129,11 @@ class TetherCageModel:
         lam = eigh_tridiagonal(diag, off, eigvals_only=True, select="i", select_range=(0, 0))
         return math.sqrt(lam[0])
 
+    def round_trip_time(self) -> float:
+        """Strain-wave round trip sheave → cage → sheave, 2·Σ l_i/c_i (s), c = √(EA/m)."""
+        lay = self.layout
+        return float(2.0 * np.sum(lay.length / np.sqrt(lay.axial_stiffness / lay.mass_per_length)))
+
     def _kelvin_voigt_eta(self) -> np.ndarray:
         """η_i (N·s) so that the fundamental mode has ``tether.damping_ratio`` (η = 2ζ·EA/ω₁)."""
         zeta = self.params.damping_ratio
@@ -143,6 +151,7 @@ class TetherCageModel:
         self.tens = np.zeros(n)
         self.parcels = new_parcels()
         self.st = np.zeros(K.N_ST)
+        self.st[K.S_SINCE_SNAP] = np.inf
         self.host = np.zeros(7)
         self.host[_H_HEAVE] = heave
         K.settle_forces(self.u, self.v, self.el, self.fext, self.mdiag, self.moff, self.prm,
@@ -266,7 +275,7 @@ class TetherCageModel:
 
     @property
     def snap_count(self) -> int:
-        """Snap events so far (the tether fully taut again after some element was slack)."""
+        """Snap events so far (see the module docstring)."""
         return int(self.st[K.S_SNAPS])
 
     OUTPUTS = ("top_tension", "cage_tension", "cage_depth", "cage_heave", "cage_heave_velocity",
