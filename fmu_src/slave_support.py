@@ -11,7 +11,8 @@ state holds only registered variables (as JSON). ``ProjectSlave`` fills those ga
 * ``_get_fmu_state``/``_set_fmu_state`` add the model's NumPy arrays (subclasses
   implement ``model_state``/``restore_model_state``); the serialised form is one ``.npz``
   (no pickle), so a restored run continues bit for bit.
-* ``fail`` logs an error naming the variable and raises, so the host sees the failure.
+* ``fail`` logs an error naming the variable (category ``logModelError``) and raises, so
+  the host sees the call fail (fmi2Error once the status shim is installed).
 """
 from __future__ import annotations
 
@@ -40,8 +41,16 @@ class ModelFailure(RuntimeError):
     """Raised by a slave after logging the reason; the host sees the call fail."""
 
 
+MODEL_ERROR_CATEGORY = "logModelError"
+"""Log category of a rejected parameter or input; the FMU's status shim
+(fmu_src/status_shim.c) turns the failure that follows into fmi2Error."""
+
+
 class ProjectSlave(Fmi2Slave):
     """Base of the project's slaves (see the module docstring)."""
+
+    log_categories = {**Fmi2Slave.log_categories,
+                      MODEL_ERROR_CATEGORY: "A parameter or input value the model rejects (named in the message)"}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -86,7 +95,7 @@ class ProjectSlave(Fmi2Slave):
     def fail(self, name: str, problem: str):
         """Log an error naming the variable ``name`` and raise ``ModelFailure``."""
         message = f"{self.instance_name}: {name}: {problem}"
-        self.log(message, Fmi2Status.error)
+        self.log(message, Fmi2Status.error, MODEL_ERROR_CATEGORY)
         raise ModelFailure(message)
 
     # ----------------------------------------------------------------- state

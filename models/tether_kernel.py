@@ -69,7 +69,7 @@ N_PRM = 15
 S_SLACK = 0         # 1.0 while some element is slack
 S_SNAPS = 1         # snap events so far
 S_HEAD = 2          # next wake ring slot
-S_SINCE_RELEASE = 3 # time since the last parcel release, s
+S_SINCE_RELEASE = 3 # steps since the last parcel release
 S_NEWTON_FAIL = 4   # steps whose Newton iteration hit the limit
 S_TOP = 5           # force on the sheave, N (+ pulls the sheave down)
 S_CAGE_T = 6        # tension at the cage termination T(L), N
@@ -340,10 +340,12 @@ def advance(n_sub, dt, zd0, zdd, u, v, a, force, tens, el, fext, mdiag, moff, pr
         if wake_on:
             dz_cage = 0.5 * (zd_start + zd_end) * dt + (u[n] - u_end_old)
             u_w, n_wake = wake_advance(parcels, dt, prm[P_TAU], dz_cage, prm[P_CONTACT])
-            st[S_SINCE_RELEASE] += dt
-            if st[S_SINCE_RELEASE] >= prm[P_RELEASE]:
+            # Release every round(interval/dt) steps: a whole number of steps, so hosts
+            # whose step sizes jitter in the last bit (libcosim) release at the same steps.
+            st[S_SINCE_RELEASE] += 1.0
+            if st[S_SINCE_RELEASE] >= max(1.0, math.floor(prm[P_RELEASE] / dt + 0.5)):
                 st[S_HEAD] = wake_release(parcels, int(st[S_HEAD]), zd_end + v[n], prm[P_V_MIN])
-                st[S_SINCE_RELEASE] -= prm[P_RELEASE]
+                st[S_SINCE_RELEASE] = 0.0
         slack = 1.0 if n_slack > 0 else 0.0
         st[S_SINCE_SNAP] += dt
         if st[S_SLACK] > 0.0 and slack == 0.0:

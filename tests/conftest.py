@@ -1,0 +1,38 @@
+"""Shared fixtures: the built FMUs and a fresh-process FMU host."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+FMU_DIR = ROOT / "build" / "fmu"
+DRIVER = Path(__file__).with_name("fmu_driver.py")
+
+
+@pytest.fixture(scope="session")
+def tethercage_fmu() -> Path:
+    """build/fmu/TetherCage.fmu (``./build.sh test`` builds it first; built here if missing)."""
+    path = FMU_DIR / "TetherCage.fmu"
+    if not path.exists():
+        from fmu_src.build import build
+        build("TetherCage", FMU_DIR)
+    return path
+
+
+def run_in_fresh_host(scenario: str, spec: dict, workdir: Path, timeout: float = 300.0) -> tuple[dict, str]:
+    """Run ``tests/fmu_driver.py SCENARIO`` in a new process; return (result, combined output).
+
+    Asserts that the host process exited with code 0 (no crash at unload or exit).
+    """
+    spec_path = workdir / f"{scenario}.json"
+    spec_path.write_text(json.dumps(spec))
+    proc = subprocess.run([sys.executable, str(DRIVER), scenario, str(spec_path)], cwd=workdir,
+                          capture_output=True, text=True, timeout=timeout)
+    output = proc.stdout + proc.stderr
+    assert proc.returncode == 0, f"host exited with {proc.returncode}:\n{output[-3000:]}"
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("RESULT "))
+    return json.loads(line[len("RESULT "):]), output

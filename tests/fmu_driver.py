@@ -1,0 +1,193 @@
+"""Drive a built FMU in a fresh host process: ``python fmu_driver.py SCENARIO SPEC.json``.
+
+The tests run every FMU check in its own process so that (1) the FMU's bundled
+``models`` package is what runs, not the checkout's (pythonfmu executes the slave in the
+host's interpreter, where an already imported ``models`` would win), and (2) the host's
+exit after unloading the FMU is part of what is tested. This script imports nothing of
+the project. It prints one JSON line (the scenario's result) and writes arrays to
+``spec["out"]`` (.npz) when asked.
+
+Scenarios: run, state, instances, bad_parameter, bad_input, libcosim.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+OUTPUTS = ["tension.top", "tension.cage", "cage.depth", "cage.heave", "cage.heave_velocity",
+           "cage.heave_acceleration"]
+INPUTS = ["ship.heave", "ship.heave_velocity", "ship.heave_acceleration"]
+
+
+class Host:
+    """One FMU unpacked once; instances are plain fmpy FMU2Slave objects."""
+
+    def __init__(self, fmu: str):
+        self.md = read_model_description(fmu)
+        self.dir = extract(fmu)
+        self.vars = {v.name: v for v in self.md.modelVariables}
+
+    def vr(self, names):
+        return [self.vars[n].valueReference for n in names]
+
+    def instance(self, name: str, params: dict) -> FMU2Slave:
+        fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        fmu.instantiate(loggingOn=True)
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        for key, value in params.items():
+            kind = self.vars[key].type
+            setter = {"Real": fmu.setReal, "Integer": fmu.setInteger, "Boolean": fmu.setBoolean}[kind]
+            setter(self.vr([key]), [value])
+        fmu.exitInitializationMode()
+        return fmu
+
+    def steps(self, fmu: FMU2Slave, inputs: np.ndarray, dt: float, t0: float = 0.0) -> np.ndarray:
+        """Set inputs row by row, step, read the outputs after each step."""
+        vin, vout = self.vr(INPUTS[:inputs.shape[1]]), self.vr(OUTPUTS)
+        out = np.empty((inputs.shape[0], len(OUTPUTS)))
+        for k, row in enumerate(inputs):
+            fmu.setReal(vin, list(row))
+            fmu.doStep(t0 + k * dt, dt)
+            out[k] = fmu.getReal(vout)
+        return out
+
+
+def close(fmu: FMU2Slave) -> None:
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def scenario_run(spec, host):
+    fmu = host.instance("run", spec.get("params", {}))
+    inputs = np.load(spec["inputs"])
+    out = host.steps(fmu, inputs, spec["dt"])
+    close(fmu)
+    np.savez(spec["out"], outputs=out)
+    return {"models_file": sys.modules["models"].__file__, "unzip_dir": str(host.dir)}
+
+
+def scenario_state(spec, host):
+    """Continue from a saved state and from a serialised one in a new instance: same numbers."""
+    inputs = np.load(spec["inputs"])
+    split = spec["split"]
+    dt = spec["dt"]
+    fmu = host.instance("a", spec.get("params", {}))
+    host.steps(fmu, inputs[:split], dt)
+    state = fmu.getFMUstate()
+    blob = fmu.serializeFMUstate(state)
+    first = host.steps(fmu, inputs[split:], dt, split * dt)
+    fmu.setFMUstate(state)
+    again = host.steps(fmu, inputs[split:], dt, split * dt)
+    fmu.freeFMUstate(state)
+    close(fmu)
+    other = host.instance("b", spec.get("params", {}))
+    restored = other.deSerializeFMUstate(blob)
+    other.setFMUstate(restored)
+    other.freeFMUstate(restored)
+    from_blob = host.steps(other, inputs[split:], dt, split * dt)
+    close(other)
+    return {"rollback_identical": bool(np.array_equal(first, again)),
+            "deserialised_identical": bool(np.array_equal(first, from_blob)),
+            "changes": bool(np.ptp(first[:, 0]) > 0), "state_bytes": len(blob)}
+
+
+def scenario_instances(spec, host):
+    """Two differently configured instances stepped alternately equal each run alone."""
+    dt = spec["dt"]
+    inputs = [np.load(p) for p in spec["inputs"]]
+    params = spec["params"]
+    fmus = [host.instance(f"i{k}", p) for k, p in enumerate(params)]
+    together = [np.empty((len(inputs[0]), len(OUTPUTS))) for _ in fmus]
+    for k in range(len(inputs[0])):
+        for j, fmu in enumerate(fmus):
+            together[j][k] = host.steps(fmu, inputs[j][k:k + 1], dt, k * dt)[0]
+    for fmu in fmus:
+        close(fmu)
+    alone = []
+    for j, p in enumerate(params):
+        fmu = host.instance(f"alone{j}", p)
+        alone.append(host.steps(fmu, inputs[j], dt))
+        close(fmu)
+    return {"identical": [bool(np.array_equal(a, b)) for a, b in zip(together, alone)],
+            "differ": bool(not np.allclose(together[0], together[1]))}
+
+
+def _status(error: Exception) -> int | None:
+    text = str(error)
+    for code in range(5):
+        if f"status {code}" in text:
+            return code
+    return None
+
+
+def scenario_bad_parameter(spec, host):
+    """A rejected parameter fails initialisation; the host then runs a good instance."""
+    try:
+        host.instance("bad", spec["params"])
+        failed, status = False, None
+    except Exception as err:  # fmpy raises FMICallException
+        failed, status = True, _status(err)
+    good = host.instance("good", {})
+    out = host.steps(good, np.zeros((10, 2)), 0.01)
+    close(good)
+    return {"failed": failed, "status": status, "good_after": bool(np.isfinite(out).all())}
+
+
+def scenario_bad_input(spec, host):
+    """A NaN/inf input fails the step; terminate and free still work."""
+    fmu = host.instance("nan", {})
+    inputs = np.zeros((5, 2))
+    host.steps(fmu, inputs, 0.01)
+    fmu.setReal(host.vr([spec["input"]]), [float(spec["value"])])
+    try:
+        fmu.doStep(0.05, 0.01)
+        failed, status = False, None
+    except Exception as err:
+        failed, status = True, _status(err)
+    close(fmu)
+    return {"failed": failed, "status": status}
+
+
+def scenario_libcosim(spec, host):
+    """The same input sequence through Open Simulation Platform's libcosim."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    inputs = np.load(spec["inputs"])
+    execution = CosimExecution.from_step_size(step_size=int(round(spec["dt"] * 1e9)))
+    index = execution.add_local_slave(CosimLocalSlave(fmu_path=spec["fmu"], instance_name="tether"))
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator)
+    vin, vout = host.vr(INPUTS[:inputs.shape[1]]), host.vr(OUTPUTS)
+    out = np.empty((inputs.shape[0], len(OUTPUTS)))
+    for k, row in enumerate(inputs):
+        manipulator.slave_real_values(index, vin, list(row))
+        if not execution.step():
+            raise RuntimeError(f"libcosim step {k} failed")
+        out[k] = observer.last_real_values(index, vout)
+    np.savez(spec["out"], outputs=out)
+    return {"steps": int(inputs.shape[0])}
+
+
+def main() -> int:
+    name, spec_path = sys.argv[1], sys.argv[2]
+    spec = json.loads(Path(spec_path).read_text())
+    host = Host(spec["fmu"])
+    result = globals()[f"scenario_{name}"](spec, host)
+    print("RESULT " + json.dumps(result), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
