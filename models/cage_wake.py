@@ -4,7 +4,7 @@ The paper gives only a description; this is the design implemented here.
 
 Frame and signs: z positive DOWN (the tether frame), velocities in m/s, positions in m.
 
-* **Release.** Every ``release_interval`` (τ/30 ≈ 0.1 s, rounded to whole steps, so the wake is
+* **Release.** Every ``release_interval`` (τ/15 ≈ 0.19 s, rounded to whole steps, so the wake is
   resolved independently of the integration step), while the cage moves faster than
   ``v_min``, one parcel is released at the cage's *lee face* (the face behind the cage
   with respect to its motion) with the cage's absolute velocity ``w0 = ż_c``. It
@@ -48,8 +48,8 @@ import numpy as np
 
 from models.jit import njit
 
-RELEASES_PER_DECAY_TIME = 30
-"""Parcels released per decay time τ: the wake's time resolution is τ/30."""
+RELEASES_PER_DECAY_TIME = 15
+"""Parcels released per decay time τ: the wake's time resolution is τ/15."""
 
 LIFETIME_DECAY_TIMES = 3.0
 """Parcels are forgotten after this many decay times."""
