@@ -13,14 +13,20 @@ FMU_DIR = ROOT / "build" / "fmu"
 DRIVER = Path(__file__).with_name("fmu_driver.py")
 
 
+def built_fmu(name: str) -> Path:
+    """build/fmu/<name>.fmu, rebuilt first if missing or older than any source it bundles."""
+    path = FMU_DIR / f"{name}.fmu"
+    sources = [*ROOT.glob("models/**/*.py"), *ROOT.glob("fmu_src/*")]
+    if not path.exists() or path.stat().st_mtime < max(p.stat().st_mtime for p in sources):
+        from fmu_src.build import build
+        build(name, FMU_DIR)
+    return path
+
+
 @pytest.fixture(scope="session")
 def tethercage_fmu() -> Path:
-    """build/fmu/TetherCage.fmu (``./build.sh test`` builds it first; built here if missing)."""
-    path = FMU_DIR / "TetherCage.fmu"
-    if not path.exists():
-        from fmu_src.build import build
-        build("TetherCage", FMU_DIR)
-    return path
+    """build/fmu/TetherCage.fmu (``./build.sh test`` builds it; rebuilt here when stale)."""
+    return built_fmu("TetherCage")
 
 
 def run_in_fresh_host(scenario: str, spec: dict, workdir: Path, timeout: float = 300.0) -> tuple[dict, str]:
