@@ -1,0 +1,19 @@
+"""Vessel: MOTSIM-style time-domain seakeeping model of the support ship
+(shared MODEL.md §6; thesis ch. 3–4). Foundations for Vessel.fmu.
+
+Run time (NumPy/SciPy only):
+
+- :mod:`.mesh` — closed panel mesh, checks (watertight, orientation, facing panels)
+- :mod:`.hulls`, :mod:`.semisub` — parametric box, cylinder, Wigley, multi-column semi-submersible
+- :mod:`.kinematics` — pose (6 dof about G) and body → earth placement
+- :mod:`.waves` — incident Airy wave field and its Wheeler-stretched pressure
+- :mod:`.wetted` — clipping of the placed hull at the free surface, Gauss quadrature
+- :mod:`.hydrostatics` — hydrostatic properties and the 6×6 restoring matrix
+- :mod:`.froude_krylov` — non-linear FK + hydrostatics, and the linear fallback
+- :mod:`.hydrodb` — the hydrodynamic database (.npz) reader
+- :mod:`.radiation` — retardation function K(t), Ogilvie's relations
+- :mod:`.radiation_ss` — stable state-space realization of K(t)
+
+Build time: :mod:`.mesh_io` (mesh files; meshio for STL & co.) and
+:mod:`.hydrodb_build` (capytaine, the only module importing it).
+"""

@@ -1,0 +1,78 @@
+"""Parametric closed hulls: box, vertical cylinder and Wigley ship hull.
+
+Every hull is returned as one closed :class:`~models.vessel.mesh.Mesh` in the
+body frame (x forward, y port, z up, origin on the calm waterline amidships),
+from the keel at z = -draft up to a flat deck at z = +freeboard, with a row
+of vertices exactly on z = 0. ``panel_size`` (m) is the largest panel edge
+wanted; dimensions are in m. See :mod:`models.vessel.semisub` for the
+multi-column semi-submersible.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import checks
+from .mesh import Mesh
+from .patches import (area_preserving_radius, assemble, disk, grid_patch, prism, rectangle, stitch,
+                      waterline_levels)
+
+
+def _divisions(length: float, panel_size: float, minimum: int = 1) -> int:
+    return max(minimum, int(np.ceil(length / panel_size - 1e-9)))
+
+
+def box(length: float, beam: float, draft: float, freeboard: float = 2.0,
+        panel_size: float = 1.0) -> Mesh:
+    """Rectangular barge: |x| ≤ length/2, |y| ≤ beam/2, -draft ≤ z ≤ freeboard."""
+    checks.positive(length=length, beam=beam, draft=draft, freeboard=freeboard, panel_size=panel_size)
+    top = stitch([rectangle(-length / 2, length / 2, -beam / 2, beam / 2,
+                            _divisions(length, panel_size), _divisions(beam, panel_size))])
+    return assemble(prism(top, waterline_levels(draft, freeboard, panel_size)))
+
+
+def cylinder(radius: float, draft: float, freeboard: float = 2.0, panel_size: float = 1.0,
+             area_preserving: bool = True) -> Mesh:
+    """Vertical circular cylinder on the z axis, -draft ≤ z ≤ freeboard.
+
+    The circle is a regular polygon (a multiple of 4 sides, at least 16); with
+    ``area_preserving`` its radius is enlarged so its area is exactly πR²
+    (thesis eq. 12), otherwise it is inscribed in the circle."""
+    checks.positive(radius=radius, draft=draft, freeboard=freeboard, panel_size=panel_size)
+    n_theta = 4 * _divisions(2 * np.pi * radius / 4, panel_size, minimum=4)
+    angles = 2 * np.pi * np.arange(n_theta) / n_theta
+    r = area_preserving_radius(radius, angles) if area_preserving else radius
+    top = stitch(disk((0.0, 0.0), r, angles, _divisions(r, panel_size)))
+    return assemble(prism(top, waterline_levels(draft, freeboard, panel_size)))
+
+
+def wigley_half_breadth(x, z, length: float, beam: float, draft: float):
+    """Wigley half-breadth y(x, z) = B/2·(1-(2x/L)²)(1-(z/T)²) below the
+    waterline; wall-sided above it (y(x, z>0) = y(x, 0)), m."""
+    zz = np.minimum(z, 0.0)
+    return 0.5 * beam * (1 - (2 * x / length) ** 2) * (1 - (zz / draft) ** 2)
+
+
+def wigley(length: float = 69.0, beam: float = 14.5, draft: float = 4.9, freeboard: float = 3.0,
+           panel_size: float = 1.5, draft_divisions: int = 14) -> Mesh:
+    """Wigley hull, |x| ≤ L/2, wall-sided above the waterline up to a flat deck.
+
+    Port and starboard sides meet on the keel (z = -T) and on the stem and
+    stern lines (x = ±L/2), where the half-breadth vanishes. The deck is split
+    across the beam into strips of at most ``panel_size``. The draft is cut
+    into at least ``draft_divisions`` rows: the sections are parabolic in z and
+    a faceted section loses area ≈ 1/(4 n²) of it (1.6 % for n = 4, 0.25 %
+    for n = 10), while along x the loss is 1/n_x². Defaults: the
+    ROPOS support ship (L = 69 m, B = 14.5 m, T = 4.9 m)."""
+    checks.positive(length=length, beam=beam, draft=draft, freeboard=freeboard, panel_size=panel_size)
+    x = np.linspace(-length / 2, length / 2, _divisions(length, panel_size, minimum=4) + 1)
+    z = waterline_levels(draft, freeboard, panel_size, draft_divisions)
+    xx, zz = np.meshgrid(x, z, indexing="ij")
+    yy = wigley_half_breadth(xx, zz, length, beam, draft)
+    port = grid_patch(np.stack([xx, yy, zz], axis=-1), reverse=True)
+    starboard = grid_patch(np.stack([xx, -yy, zz], axis=-1))
+    s = np.linspace(-1.0, 1.0, _divisions(beam, panel_size, minimum=2) + 1)
+    y_deck = wigley_half_breadth(x, 0.0, length, beam, draft)[:, None] * s[None, :]
+    x_deck = np.broadcast_to(x[:, None], y_deck.shape)
+    deck = grid_patch(np.stack([x_deck, y_deck, np.full_like(y_deck, freeboard)], axis=-1))
+    return assemble([port, starboard, deck])

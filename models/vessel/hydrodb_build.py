@@ -1,0 +1,118 @@
+"""Build the hydrodynamic database of a hull with capytaine (build time only).
+
+This is the ONLY module that imports capytaine; nothing used at run time
+imports it. The database is written as a NumPy ``.npz`` file read by
+:mod:`models.vessel.hydrodb` (keys and units documented there).
+
+What is solved (deep water, zero forward speed, linear potential flow, on the
+hull's wetted surface at rest, clipped at z = 0):
+
+* radiation at every ``omega`` and at ω = ∞ → A(ω), B(ω), A∞, about G;
+* diffraction at every ``omega`` and wave direction β → the scattering
+  (diffraction) force, kept separate from the Froude-Krylov force (the
+  incident pressure on the mean wetted surface), so that a time-domain model
+  with the non-linear Froude-Krylov force adds the diffraction part only and
+  does not count the Froude-Krylov part twice. The stored Froude-Krylov
+  coefficients are integrated by :mod:`models.vessel.froude_krylov` with the
+  non-linear model's quadrature (its linear limit, exactly); capytaine's own
+  (one point per panel: its moments are off by 2–6 % on coarse meshes) are
+  kept as ``froude_krylov_capytaine`` for comparison;
+* hydrostatics from :mod:`models.vessel.hydrostatics` (the same integration
+  as the non-linear model), and capytaine's own stiffness as a cross-check.
+
+capytaine's *direct* (potential) boundary integral formulation is used: on
+the Wigley hull its A(ω), B(ω) and A∞ agree with each other (Ogilvie's
+relation) within 0.8 % against 2.8 % for the default indirect (source)
+formulation at the same mesh, for ~15 % more time.
+
+Irregular frequencies are removed with a lid on the interior free surface
+(capytaine's ``generate_lid`` at z = 0), unless ``lid=False``. A lid sunk to
+capytaine's ``lowest_lid_position`` gave spurious peaks in B(ω) on the
+Wigley hull (pitch, near 2.2 rad/s); the lid at z = 0 gave smooth curves.
+"""
+
+from __future__ import annotations
+
+import time
+
+import capytaine as cpt
+import numpy as np
+
+from .froude_krylov import linear_froude_krylov_coefficients
+from .hydrodb import FORMAT_VERSION, HydroDatabase
+from .hydrostatics import hydrostatics
+from .mesh import Mesh
+
+DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
+
+
+def capytaine_body(mesh: Mesh, cog, lid: bool = True):
+    """capytaine FloatingBody of the wetted part of ``mesh``, with the six
+    rigid-body dofs about ``cog`` (rotations about G, as the whole model)."""
+    faces = [list(f[:3]) if f[3] == f[2] else list(f) for f in mesh.faces]
+    hull = cpt.Mesh(mesh.vertices, faces, name="hull").immersed_part()
+    lid_mesh = hull.generate_lid(z=0.0) if lid else None
+    return cpt.FloatingBody(mesh=hull, lid_mesh=lid_mesh, dofs=cpt.rigid_body_dofs(rotation_center=cog),
+                            center_of_mass=cog, name="hull")
+
+
+def _values(data_array, *dims, **selection):
+    """Array of a dataset variable in our dof order, axes ``dims``."""
+    dof_axes = {d: list(DOFS) for d in ("influenced_dof", "radiating_dof") if d in data_array.dims}
+    return data_array.sel(**dof_axes, **selection).transpose(*dims).values
+
+
+def build_database(mesh: Mesh, cog, omegas, directions, *, rho: float = 1025.0, g: float = 9.81,
+                   lid: bool = True) -> HydroDatabase:
+    """Solve the radiation and diffraction problems and return the database.
+
+    mesh: closed hull (body frame, z up, origin on the waterline); cog: G in
+    the body frame (m); omegas: increasing circular frequencies (rad/s);
+    directions: wave propagation directions β (rad, π = head seas)."""
+    mesh.check_closed()
+    cog = np.asarray(cog, float)
+    omegas = np.asarray(omegas, float)
+    directions = np.asarray(directions, float)
+    if omegas.ndim != 1 or np.any(np.diff(omegas) <= 0) or omegas[0] <= 0:
+        raise ValueError("omegas must be a 1-D increasing array of positive frequencies (rad/s)")
+    start = time.perf_counter()
+    body = capytaine_body(mesh, cog, lid=lid)
+    env = dict(rho=rho, g=g, water_depth=np.inf)
+    problems = [cpt.RadiationProblem(body=body, omega=w, radiating_dof=d, **env)
+                for w in [*omegas, np.inf] for d in DOFS]
+    problems += [cpt.DiffractionProblem(body=body, omega=w, wave_direction=b, **env)
+                 for w in omegas for b in directions]
+    solver = cpt.BEMSolver(method="direct")
+    results = solver.solve_all(problems, progress_bar=False)
+    ds = cpt.assemble_dataset(results, hydrostatics=False)
+    seconds = time.perf_counter() - start
+
+    radiation = ds.sel(omega=omegas)
+    infinite = ds.sel(omega=np.inf)
+    pairs = ("omega", "influenced_dof", "radiating_dof")
+    excitation = ("omega", "wave_direction", "influenced_dof")
+    hs = hydrostatics(mesh, cog, rho=rho, g=g)
+    cpt_stiffness = body.immersed_part().compute_hydrostatic_stiffness(rho=rho, g=g)
+    return HydroDatabase(dict(
+        format_version=FORMAT_VERSION,
+        omega=omegas,
+        direction=directions,
+        added_mass=_values(radiation["added_mass"], *pairs),
+        radiation_damping=_values(radiation["radiation_damping"], *pairs),
+        added_mass_inf=_values(infinite["added_mass"], *pairs[1:]),
+        froude_krylov_force=linear_froude_krylov_coefficients(mesh, cog, omegas, directions, rho, g),
+        froude_krylov_capytaine=_values(radiation["Froude_Krylov_force"], *excitation, wave_direction=directions),
+        diffraction_force=_values(radiation["diffraction_force"], *excitation, wave_direction=directions),
+        restoring=hs.restoring_matrix(),
+        restoring_capytaine=_values(cpt_stiffness, *pairs[1:]),
+        cog=cog,
+        volume=hs.volume,
+        centre_of_buoyancy=hs.centre_of_buoyancy,
+        waterplane_area=hs.waterplane_area,
+        rho=rho,
+        g=g,
+        hull_vertices=mesh.vertices,
+        hull_faces=mesh.faces,
+        bem_panels=body.mesh.nb_faces,
+        bem_seconds=seconds,
+    ))

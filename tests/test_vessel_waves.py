@@ -1,0 +1,86 @@
+"""Incident wave field: Horner evaluation, JONSWAP realisation, bad input."""
+
+import numpy as np
+import pytest
+
+from models.vessel.waves import WaveField
+
+G = 9.81
+
+
+def brute_force(field, points, t):
+    """ζ and the Wheeler-stretched head by the textbook double loop."""
+    x, y, z = points.T
+    s = x * np.cos(field.direction) + y * np.sin(field.direction)
+    zeta = np.zeros(len(points))
+    for a, w, e in zip(field.amplitude, field.omega, field.phase):
+        zeta += a * np.cos(w * w / G * s - w * t + e)
+    head = -z.copy()
+    for a, w, e in zip(field.amplitude, field.omega, field.phase):
+        k = w * w / G
+        head += a * np.cos(k * s - w * t + e) * np.exp(k * (z - zeta))
+    return zeta, head
+
+
+@pytest.fixture(scope="module")
+def sea():
+    return WaveField.jonswap(hs=3.0, tp=9.0, gamma=2.2, direction=np.radians(160.0), seed=7, n_components=120)
+
+
+def test_horner_sums_equal_the_direct_sums(sea):
+    points = np.random.default_rng(0).uniform([-40, -10, -8], [40, 10, 0], (500, 3))
+    zeta, head = brute_force(sea, points, 123.4)
+    got_head, got_zeta = sea.pressure_head(points, 123.4)
+    np.testing.assert_allclose(got_zeta, zeta, atol=1e-12 * 3.0)
+    np.testing.assert_allclose(got_head, head, atol=1e-12 * 10.0)
+    np.testing.assert_allclose(sea.elevation(points[:, 0], points[:, 1], 123.4), zeta, atol=1e-12 * 3.0)
+    # a field whose wavenumbers are not equally spaced takes the direct path
+    uneven = WaveField(sea.amplitude[::7], sea.omega[::7] * np.linspace(1, 1.1, len(sea.omega[::7])), 0.3,
+                       sea.phase[::7])
+    zeta, head = brute_force(uneven, points, 5.0)
+    np.testing.assert_allclose(uneven.pressure_head(points, 5.0)[0], head, atol=1e-12 * 10.0)
+
+
+def test_jonswap_energy_peak_and_seed(sea):
+    # the scale is set so that the variance is exactly Hs²/16
+    assert 4 * np.sqrt(0.5 * np.sum(sea.amplitude ** 2)) == pytest.approx(3.0, rel=1e-12)
+    # the largest spectral density a²/(2Δω) sits in the bin of ω_p = 2π/Tp
+    density = sea.amplitude ** 2 / 2 / np.gradient(sea.omega)
+    assert abs(sea.omega[np.argmax(density)] - 2 * np.pi / 9.0) <= np.gradient(sea.omega)[np.argmax(density)]
+    again = WaveField.jonswap(3.0, 9.0, 2.2, np.radians(160.0), seed=7, n_components=120)
+    other = WaveField.jonswap(3.0, 9.0, 2.2, np.radians(160.0), seed=8, n_components=120)
+    np.testing.assert_array_equal(again.phase, sea.phase)
+    assert not np.allclose(other.phase, sea.phase)
+
+
+def test_jonswap_three_hour_record_has_the_target_hs(sea):
+    """Over 3 h at a point the sample variance is Σa²/2 up to the cross terms
+    ~ 1/(Δω·T) between components: realised Hs within 0.5 % (measured ≤ 0.12 %
+    over four seeds)."""
+    t = np.arange(0.0, 3 * 3600.0, 0.5)
+    zeta = np.array([sea.elevation(0.0, 0.0, ti) for ti in t]).ravel()
+    assert 4 * zeta.std() == pytest.approx(3.0, rel=0.005)
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(hs=-1.0, tp=9.0, gamma=2.2), "hs"),
+    (dict(hs=3.0, tp=0.0, gamma=2.2), "tp"),
+    (dict(hs=3.0, tp=9.0, gamma=2.2, band=(1.2, 3.0)), "band"),
+    (dict(hs=3.0, tp=9.0, gamma=2.2, n_components=2), "n_components"),
+])
+def test_jonswap_bad_input_named(kwargs, word):
+    with pytest.raises(ValueError, match=word):
+        WaveField.jonswap(direction=np.pi, seed=1, **kwargs)
+
+
+def test_regular_and_calm():
+    wave = WaveField.regular(2.0, 8.0, np.pi)
+    assert wave.amplitude[0] == 1.0 and wave.k[0] == pytest.approx((2 * np.pi / 8.0) ** 2 / G)
+    # head seas: the crest at the origin at t = 0 travels towards −x
+    assert wave.elevation(0.0, 0.0, 0.0) == pytest.approx(1.0)
+    c = (2 * np.pi / 8.0) / wave.k[0]
+    assert wave.elevation(-c * 1.0, 0.0, 1.0) == pytest.approx(1.0)
+    head, zeta = WaveField.calm().pressure_head(np.array([[0.0, 0.0, -2.0]]), 0.0)
+    assert head[0] == 2.0 and zeta[0] == 0.0
+    with pytest.raises(ValueError, match="period"):
+        WaveField.regular(1.0, -3.0, 0.0)
