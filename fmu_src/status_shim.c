@@ -1,0 +1,323 @@
+/* status_shim.c - FMI 2.0 Co-Simulation shim in front of pythonfmu's export library.
+ *
+ * Why: pythonfmu 0.7.0 turns every Python exception raised in a slave method into
+ * fmi2Fatal (and a do_step returning False into fmi2Discard). Our slaves reject a bad
+ * parameter or a NaN/inf input by first logging the reason with status fmi2Error and
+ * category "logModelError", then raising. For such a rejection the host must see
+ * fmi2Error (the instance stays usable for fmi2Terminate/fmi2FreeInstance), not
+ * fmi2Fatal. This library is binaries/linux64/<id>.so of the FMU; it loads pythonfmu's
+ * library (binaries/linux64/<id>.pythonfmu.so, next to it) and forwards every call:
+ *
+ *  - It hands pythonfmu its own logger. A "logModelError" message with status fmi2Error
+ *    sets a per-instance flag; while the flag is set, the fmi2Fatal message pythonfmu
+ *    logs for the exception ("Fatal py exception encountered: ...") is dropped, and a
+ *    call that returns fmi2Fatal returns fmi2Error. The flag is cleared before each call.
+ *    An exception without such a message stays fmi2Fatal.
+ *  - pythonfmu only calls the logger while debug logging is on, so the shim always keeps
+ *    it on inside pythonfmu and applies the host's fmi2Instantiate(loggingOn)/
+ *    fmi2SetDebugLogging choice itself, the way pythonfmu would (logging on, and either
+ *    no categories or the message's category listed). "logModelError" errors always
+ *    reach the host: they are the reason for an fmi2Error.
+ *  - pythonfmu is loaded RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE and never closed: its
+ *    unload hook finalises the Python interpreter it may have started, which must not
+ *    happen when a host unloads the FMU (NumPy does not survive re-initialisation).
+ *  - An exit handler works around a use after free in pythonfmu's own exit sequence
+ *    (see load_real_library); the shim makes itself non-unloadable for that.
+ *
+ * Built by fmu_src/status_shim.py (FMI 2.0 headers from FMPy's c-code folder).
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <limits.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+#define MODEL_ERROR_CATEGORY "logModelError"
+
+/* --------------------------------------------------- pythonfmu's library, loaded once */
+
+#define CS_FUNCTIONS(X) \
+    X(fmi2GetTypesPlatform) X(fmi2GetVersion) X(fmi2SetDebugLogging) X(fmi2Instantiate) \
+    X(fmi2FreeInstance) X(fmi2SetupExperiment) X(fmi2EnterInitializationMode) \
+    X(fmi2ExitInitializationMode) X(fmi2Terminate) X(fmi2Reset) X(fmi2GetReal) \
+    X(fmi2GetInteger) X(fmi2GetBoolean) X(fmi2GetString) X(fmi2SetReal) X(fmi2SetInteger) \
+    X(fmi2SetBoolean) X(fmi2SetString) X(fmi2GetFMUstate) X(fmi2SetFMUstate) \
+    X(fmi2FreeFMUstate) X(fmi2SerializedFMUstateSize) X(fmi2SerializeFMUstate) \
+    X(fmi2DeSerializeFMUstate) X(fmi2GetDirectionalDerivative) \
+    X(fmi2SetRealInputDerivatives) X(fmi2GetRealOutputDerivatives) X(fmi2DoStep) \
+    X(fmi2CancelStep) X(fmi2GetStatus) X(fmi2GetRealStatus) X(fmi2GetIntegerStatus) \
+    X(fmi2GetBooleanStatus) X(fmi2GetStringStatus)
+
+#define DECLARE_POINTER(f) f##TYPE *f;
+static struct { CS_FUNCTIONS(DECLARE_POINTER) } real;
+
+static pthread_once_t load_once = PTHREAD_ONCE_INIT;
+static void *real_handle;            /* never dlclose()d */
+static char load_error[PATH_MAX + 256];
+
+static void (*finalize_real)(void);  /* pythonfmu's finalizePythonInterpreter */
+
+static void shim_logger(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+
+static void load_real_library(void)
+{
+    /* Our own path: dladdr on a static function (an exported name could resolve to
+       another FMU's symbol in a host that loads libraries RTLD_GLOBAL). */
+    Dl_info self;
+    if (!dladdr((void *)shim_logger, &self) || !self.dli_fname) {
+        snprintf(load_error, sizeof load_error, "status shim: cannot find its own path");
+        return;
+    }
+    char path[PATH_MAX];
+    size_t n = strlen(self.dli_fname);
+    if (n > 3 && strcmp(self.dli_fname + n - 3, ".so") == 0)
+        n -= 3;
+    if (snprintf(path, sizeof path, "%.*s.pythonfmu.so", (int)n, self.dli_fname) >= (int)sizeof path) {
+        snprintf(load_error, sizeof load_error, "status shim: path too long: %s", self.dli_fname);
+        return;
+    }
+    void *handle = dlopen(path, RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
+    if (!handle) {
+        snprintf(load_error, sizeof load_error, "status shim: cannot load %s: %s", path, dlerror());
+        return;
+    }
+#define LOOKUP(f) \
+    if (!(real.f = (f##TYPE *)dlsym(handle, #f))) { \
+        snprintf(load_error, sizeof load_error, "status shim: %s lacks " #f, path); \
+        return; \
+    }
+    CS_FUNCTIONS(LOOKUP)
+    real_handle = handle;
+
+    /* pythonfmu 0.7.0 frees its interpreter guard (a static shared_ptr) twice at process
+       exit: once as a C++ static destructor (an exit handler), then again in its
+       __attribute__((destructor)) hook, which runs later, from _dl_fini, and calls
+       finalizePythonInterpreter() on the destroyed shared_ptr - a use after free that
+       now and then corrupts the heap (abort, exit code 134). Its library is never really
+       unloaded before exit (it has STB_GNU_UNIQUE symbols), so this bites with or without
+       the shim. An exit handler registered after pythonfmu's runs before its static
+       destructor: it releases the guard properly, leaving the later calls nothing to do.
+       The shim must then stay loaded too (else the handler would run at its dlclose). */
+    finalize_real = (void (*)(void))dlsym(handle, "finalizePythonInterpreter");
+    if (finalize_real && dlopen(self.dli_fname, RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE))
+        atexit(finalize_real);
+}
+
+/* ------------------------------------------------------------------ one instance */
+
+typedef struct {
+    fmi2Component real;                 /* pythonfmu's component */
+    fmi2CallbackFunctions host;         /* the host's callbacks (copy) */
+    fmi2CallbackFunctions to_real;      /* what pythonfmu gets; must outlive the instance */
+    int model_error;                    /* a logModelError error was logged in this call */
+    int logging_on;                     /* the host's debug-logging choice ... */
+    size_t n_categories;                /* ... and categories (0: all) */
+    char **categories;
+} Instance;
+
+static void free_categories(Instance *w)
+{
+    for (size_t i = 0; i < w->n_categories; i++)
+        free(w->categories[i]);
+    free(w->categories);
+    w->categories = NULL;
+    w->n_categories = 0;
+}
+
+/* Would pythonfmu, set up as the host asked, have passed this message on? */
+static int host_wants(const Instance *w, fmi2String category)
+{
+    if (!w->logging_on)
+        return 0;
+    if (w->n_categories == 0)
+        return 1;
+    for (size_t i = 0; i < w->n_categories; i++)
+        if (strcmp(w->categories[i], category ? category : "") == 0)
+            return 1;
+    return 0;
+}
+
+static void shim_logger(fmi2ComponentEnvironment env, fmi2String instanceName, fmi2Status status,
+                        fmi2String category, fmi2String message, ...)
+{
+    Instance *w = env;
+    int model_error = status == fmi2Error && category && strcmp(category, MODEL_ERROR_CATEGORY) == 0;
+    if (model_error)
+        w->model_error = 1;
+    else if (status == fmi2Fatal && w->model_error)
+        return;                         /* pythonfmu's report of the exception that follows */
+    if (!w->host.logger || !(model_error || host_wants(w, category)))
+        return;
+
+    va_list args, again;
+    va_start(args, message);
+    va_copy(again, args);
+    int length = vsnprintf(NULL, 0, message, args);
+    char *text = length >= 0 ? malloc((size_t)length + 1) : NULL;
+    if (text)
+        vsnprintf(text, (size_t)length + 1, message, again);
+    va_end(again);
+    va_end(args);
+    w->host.logger(w->host.componentEnvironment, instanceName, status, category, "%s",
+                   text ? text : message);
+    free(text);
+}
+
+static void shim_step_finished(fmi2ComponentEnvironment env, fmi2Status status)
+{
+    Instance *w = env;                  /* pythonfmu never runs asynchronously; for completeness */
+    w->host.stepFinished(w->host.componentEnvironment, status);
+}
+
+/* ------------------------------------------------------------- the FMI functions */
+
+const char *fmi2GetTypesPlatform(void)
+{
+    pthread_once(&load_once, load_real_library);
+    return real_handle ? real.fmi2GetTypesPlatform() : fmi2TypesPlatform;
+}
+
+const char *fmi2GetVersion(void)
+{
+    pthread_once(&load_once, load_real_library);
+    return real_handle ? real.fmi2GetVersion() : fmi2Version;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn)
+{
+    pthread_once(&load_once, load_real_library);
+    if (!real_handle) {
+        if (functions && functions->logger)
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Fatal,
+                              "logStatusFatal", "%s", load_error);
+        return NULL;
+    }
+    if (!functions)
+        return NULL;
+    Instance *w = calloc(1, sizeof *w);
+    if (!w)
+        return NULL;
+    w->host = *functions;
+    w->logging_on = loggingOn != fmi2False;
+    w->to_real = *functions;            /* allocateMemory/freeMemory stay the host's */
+    w->to_real.logger = shim_logger;
+    w->to_real.stepFinished = functions->stepFinished ? shim_step_finished : NULL;
+    w->to_real.componentEnvironment = w;
+    w->real = real.fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation,
+                                   &w->to_real, visible, fmi2True);
+    if (!w->real) {
+        free(w);
+        return NULL;
+    }
+    return w;
+}
+
+void fmi2FreeInstance(fmi2Component c)
+{
+    Instance *w = c;
+    if (!w)
+        return;
+    real.fmi2FreeInstance(w->real);     /* may still log through w */
+    free_categories(w);
+    free(w);
+}
+
+/* Clear the flag before a call into pythonfmu; after it, fmi2Fatal following a logged
+   model error becomes fmi2Error. Everything else passes through. */
+static fmi2Status mapped_status(const Instance *w, fmi2Status status)
+{
+    return status == fmi2Fatal && w->model_error ? fmi2Error : status;
+}
+#define CALL_REAL(w, call) ((w)->model_error = 0, mapped_status((w), real.call))
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[])
+{
+    Instance *w = c;
+    if (!w)
+        return fmi2Error;
+    free_categories(w);
+    w->logging_on = loggingOn != fmi2False;
+    if (w->logging_on && nCategories > 0 && categories) {
+        if (!(w->categories = calloc(nCategories, sizeof *w->categories)))
+            return fmi2Error;
+        for (; w->n_categories < nCategories; w->n_categories++) {
+            const char *name = categories[w->n_categories] ? categories[w->n_categories] : "";
+            if (!(w->categories[w->n_categories] = strdup(name)))
+                return fmi2Error;
+        }
+    }
+    return CALL_REAL(w, fmi2SetDebugLogging(w->real, fmi2True, 0, NULL));  /* all stays on inside */
+}
+
+/* A status-returning function that only forwards: name, (parameters), (arguments). */
+#define FORWARD(name, params, args) \
+    fmi2Status name params \
+    { \
+        Instance *w = c; \
+        return w ? CALL_REAL(w, name args) : fmi2Error; \
+    }
+
+FORWARD(fmi2SetupExperiment, (fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                              fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime),
+        (w->real, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime))
+FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (w->real))
+FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (w->real))
+FORWARD(fmi2Terminate, (fmi2Component c), (w->real))
+FORWARD(fmi2Reset, (fmi2Component c), (w->real))
+
+FORWARD(fmi2GetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]),
+        (w->real, vr, nvr, value))
+FORWARD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]),
+        (w->real, vr, nvr, value))
+FORWARD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]),
+        (w->real, vr, nvr, value))
+FORWARD(fmi2GetString, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]),
+        (w->real, vr, nvr, value))
+FORWARD(fmi2SetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]),
+        (w->real, vr, nvr, value))
+FORWARD(fmi2SetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]),
+        (w->real, vr, nvr, value))
+FORWARD(fmi2SetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]),
+        (w->real, vr, nvr, value))
+FORWARD(fmi2SetString, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]),
+        (w->real, vr, nvr, value))
+
+FORWARD(fmi2GetFMUstate, (fmi2Component c, fmi2FMUstate *state), (w->real, state))
+FORWARD(fmi2SetFMUstate, (fmi2Component c, fmi2FMUstate state), (w->real, state))
+FORWARD(fmi2FreeFMUstate, (fmi2Component c, fmi2FMUstate *state), (w->real, state))
+FORWARD(fmi2SerializedFMUstateSize, (fmi2Component c, fmi2FMUstate state, size_t *size),
+        (w->real, state, size))
+FORWARD(fmi2SerializeFMUstate, (fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size),
+        (w->real, state, bytes, size))
+FORWARD(fmi2DeSerializeFMUstate, (fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state),
+        (w->real, bytes, size, state))
+
+FORWARD(fmi2GetDirectionalDerivative, (fmi2Component c, const fmi2ValueReference vUnknown[], size_t nUnknown,
+                                       const fmi2ValueReference vKnown[], size_t nKnown,
+                                       const fmi2Real dvKnown[], fmi2Real dvUnknown[]),
+        (w->real, vUnknown, nUnknown, vKnown, nKnown, dvKnown, dvUnknown))
+FORWARD(fmi2SetRealInputDerivatives, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                      const fmi2Integer order[], const fmi2Real value[]),
+        (w->real, vr, nvr, order, value))
+FORWARD(fmi2GetRealOutputDerivatives, (fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], fmi2Real value[]),
+        (w->real, vr, nvr, order, value))
+
+FORWARD(fmi2DoStep, (fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                     fmi2Boolean noSetFMUStatePriorToCurrentPoint),
+        (w->real, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint))
+FORWARD(fmi2CancelStep, (fmi2Component c), (w->real))
+
+FORWARD(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Status *value), (w->real, s, value))
+FORWARD(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Real *value), (w->real, s, value))
+FORWARD(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Integer *value), (w->real, s, value))
+FORWARD(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value), (w->real, s, value))
+FORWARD(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind s, fmi2String *value), (w->real, s, value))
