@@ -27,16 +27,26 @@ def wave_speed(axial_stiffness: float, mass_per_length: float) -> float:
     return math.sqrt(axial_stiffness / mass_per_length)
 
 
+def tip_mass_roots(mass_ratio: float, count: int) -> np.ndarray:
+    """The first ``count`` roots β_n of β·tan β = mass_ratio (= m·L/M > 0), ascending.
+
+    The root of mode n (n = 0, 1, …) lies in (nπ, nπ + π/2); β_n → nπ at high order, so
+    the natural frequencies approach the harmonic spacing c/(2L).
+    """
+    if mass_ratio <= 0.0 or count < 1:
+        raise ValueError(f"need mass_ratio > 0 and count >= 1, got {mass_ratio}, {count}")
+    eps = 1e-12
+    return np.array([brentq(lambda b: b * math.tan(b) - mass_ratio, k * math.pi + eps,
+                            k * math.pi + math.pi / 2 - eps) for k in range(count)])
+
+
 def rod_tip_mass_frequencies(length: float, mass_per_length: float, axial_stiffness: float,
                              tip_mass: float, count: int = 4) -> np.ndarray:
     """First ``count`` axial natural frequencies (Hz) of a rod fixed at the top with a tip mass.
 
-    Roots of β·tan β = m·L/M with β = ωL/c, c = √(EA/m); the k-th root lies in
-    (kπ, kπ + π/2).
+    Mode shapes u(s) = sin(k·s), k = ω/c; the tip condition EA·u'(L) = M·ω²·u(L) gives
+    β·tan β = m·L/M with β = ωL/c, c = √(EA/m). ROPOS at 1730 m: 0.264, 1.19, 2.28,
+    3.40 Hz (the paper observed the 2nd–4th at 1.17, 2.24, 3.36 Hz).
     """
-    ratio = mass_per_length * length / tip_mass
-    c = wave_speed(axial_stiffness, mass_per_length)
-    eps = 1e-12
-    betas = [brentq(lambda b: b * math.tan(b) - ratio, k * math.pi + eps, k * math.pi + math.pi / 2 - eps)
-             for k in range(count)]
-    return np.asarray(betas) * c / (2.0 * math.pi * length)
+    roots = tip_mass_roots(mass_per_length * length / tip_mass, count)
+    return roots * wave_speed(axial_stiffness, mass_per_length) / (2.0 * math.pi * length)

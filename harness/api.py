@@ -1,0 +1,127 @@
+"""Scripted runs of TetherCage.fmu: ``harness.run(...)`` (also what ``tethersim run`` does).
+
+Example::
+
+    import harness
+
+    # the main job (ROPOS at 1730 m, irregular sea, 1200 s) into results/main/
+    result = harness.run()
+    print(result.folder, result.summary["tension"]["top"]["max"])
+
+    # a scenario file with changes, results into a folder of your choice
+    result = harness.run("shallow.toml", {"tether.length": 975.0, "input.hs": 3.0},
+                         output="results/975m")
+
+    # arrays only, no files: time [s] and any FMU input/output by name (SI, heave up)
+    result = harness.run(overrides={"run.duration": 300.0}, write=False)
+    cage_heave = result["cage.heave"]              # m, from static equilibrium
+    top_tension = result["tension.top"]            # N
+    transfer = result.report.spectral.transfer     # harness.analysis.TransferFunction
+
+Scenario keys and defaults: :mod:`harness.scenario` (``tethersim scenario`` prints them).
+"""
+
+from __future__ import annotations
+
+import time as clock
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from harness import plots as figures
+from harness.fmu_runner import DEFAULT_FMU, Trajectory, simulate
+from harness.report import Report, analyse
+from harness.results import atomic_folder, write_json, write_timeseries
+from harness.scenario import Scenario, load_scenario
+from harness.ship_input import ship_motion
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """One run: the scenario, every signal, the analyses, the summary and the folder.
+
+    ``result[name]`` is the array of FMU variable ``name`` (``ship.heave``,
+    ``tension.top``, …); ``result.time`` the time [s].  ``folder`` is None when the run
+    wrote no files.
+    """
+
+    scenario: Scenario
+    trajectory: Trajectory
+    report: Report
+    summary: dict
+    folder: Path | None
+
+    @property
+    def time(self) -> np.ndarray:
+        """Time [s] of every sample."""
+        return self.trajectory.time
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.trajectory[name]
+
+
+def as_scenario(scenario: Scenario | str | Path | None,
+                overrides: Mapping[str, object] | None = None) -> Scenario:
+    """A Scenario from a Scenario, a TOML path or None (the default), with typed
+    ``overrides`` by dotted key applied."""
+    if isinstance(scenario, Scenario):
+        return scenario.with_values(overrides) if overrides else scenario
+    return load_scenario(scenario, values=overrides)
+
+
+def summary(scenario: Scenario, trajectory: Trajectory, report: Report,
+            files: list[str], wall_time: float) -> dict:
+    """The content of ``summary.json``: the scenario echo, run figures and analyses."""
+    simulated = float(trajectory.time[-1] - trajectory.time[0])
+    return {
+        "scenario": scenario.nested(),
+        "scenario_file": str(scenario.source) if scenario.source else None,
+        "fmu": str(trajectory.fmu),
+        "simulated_time_s": simulated,
+        "steps": len(trajectory.time) - 1,
+        "simulation_wall_time_s": trajectory.wall_time,
+        "real_time_factor": trajectory.real_time_factor,
+        "wall_time_s": wall_time,
+        **report.to_dict(),
+        "files": files,
+    }
+
+
+def run(scenario: Scenario | str | Path | None = None,
+        overrides: Mapping[str, object] | None = None,
+        output: str | Path | None = None, *, fmu: str | Path = DEFAULT_FMU,
+        plots: bool = True, write: bool = True,
+        progress: bool | None = None) -> RunResult:
+    """Run a scenario through TetherCage.fmu and write its results folder.
+
+    scenario: a :class:`Scenario`, a TOML file or None for the default (the main job);
+    overrides: typed values by dotted key, e.g. ``{"tether.length": 975.0}``;
+    output: the results folder (default ``run.output/run.name`` of the scenario),
+    replaced atomically; fmu: the FMU file; plots: write the PNG figures;
+    write: False for no files at all; progress: tqdm bar (None: if stderr is a TTY).
+
+    The folder holds ``timeseries.csv`` (time, inputs, outputs with units),
+    ``summary.json`` (:func:`summary`), ``scenario.toml`` (reloadable) and the figures.
+    Raises ScenarioError / SignalFileError for bad input, FmuError when the FMU rejects
+    a parameter or an input.
+    """
+    started = clock.perf_counter()
+    scenario = as_scenario(scenario, overrides)
+    trajectory = simulate(scenario.parameters, ship_motion(scenario), fmu=fmu,
+                          progress=progress)
+    report = analyse(trajectory, scenario.parameters, scenario.ramp)
+    if not write:
+        content = summary(scenario, trajectory, report, [], clock.perf_counter() - started)
+        return RunResult(scenario, trajectory, report, content, None)
+    folder = Path(output) if output is not None else scenario.output_folder
+    with atomic_folder(folder) as staging:
+        write_timeseries(staging / "timeseries.csv", trajectory.time, trajectory.signals,
+                         trajectory.units)
+        (staging / "scenario.toml").write_text(scenario.to_toml(), encoding="utf-8")
+        drawn = figures.run_figures(trajectory, report, staging) if plots else []
+        files = ["timeseries.csv", "scenario.toml", "summary.json"] + [p.name for p in drawn]
+        content = summary(scenario, trajectory, report, files, clock.perf_counter() - started)
+        write_json(staging / "summary.json", content)
+    return RunResult(scenario, trajectory, report, content, folder)

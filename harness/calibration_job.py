@@ -1,0 +1,406 @@
+"""The paper's §4 calibration from records (``tethersim calibrate``), with the least
+squares of :mod:`harness.calibration`, and synthetic records made with the FMU.
+
+Records are time-series CSV files in the format ``tethersim run`` writes
+(:func:`harness.results.read_timeseries`), each with the deployed length L [m] it was
+taken at.  Columns used (SI, heave positive UP): ``tension.top`` [N] (the load cell at
+the A-frame), ``cage.heave_acceleration`` [m/s²] and ``cage.heave_velocity`` [m/s].
+
+1. W and W_CG: the mean top tension of each static record (winch halted, one per
+   length) against L, least-squares line T = W_CG + W·L (at least 3 lengths).
+2. M_CG and CV_CG from one shallow record (L ≤ 50 m): eq. 19,
+   ``W_CG - T_L = M_CG z̈ + CV_CG |ż| ż``, z down.  The cage tension T_L is taken as
+   the top tension less the tether between, treated as rigid and moving with the cage
+   (its weight W·L, inertia m·L and tangential drag C_T = ½ ρ_w D C_DT L):
+   ``W_CG + W·L - T_0 = (M_CG + m L) z̈ + (CV_CG + C_T) |ż| ż``, so M_CG and CV_CG are
+   the fitted coefficients less m·L and C_T (the paper used T_0 for T_L directly,
+   which at 30 m puts m·L = 90 kg, 1.2 %, into M_CG, C_T = 9 kg/m into CV_CG and the
+   weight W·L into the residual).
+3. c from a deep record with a snap load, by echo spacing: the largest jerk of the
+   (low-passed) top tension and the echoes after it, every round trip 2L/c
+   (:func:`wave_speed_by_echoes`, :func:`harness.calibration.wave_speed_from_echoes`).
+4. c from the natural frequencies in the cage-acceleration spectrum of a deep record
+   (peaks of at least a decade in ``HARMONIC_BAND``), by harmonic spacing
+   (:func:`wave_speed_by_harmonics`, :func:`harness.calibration.wave_speed_from_harmonics`).
+   As the mode "order" the fit uses β_n/π, β_n the root of β tan β = mL/M_CG
+   (:func:`models.tether_analytic.tip_mass_roots`), so that f_n = (c/2L)·β_n/π holds exactly for
+   the rod with the cage at its tip and the low-order bias of plain spacing (2 % for
+   modes 1-3 at 1730 m) is removed.
+5. EA = m c² (:func:`harness.calibration.axial_stiffness`) with m and its uncertainty
+   given (the paper: 3.01 ± 0.06 kg/m, from the dry mass and the entrained water).
+
+The coefficients taken as known (m, D, C_DT, ρ_w) come from the scenario's parameters.
+
+Intervals are 95 % and assume independent residuals (see :mod:`harness.calibration`):
+they are statistical only.  Picking echo times from an evolving wave front carries a
+systematic error of about ±0.5 % (it depends on the low-pass; in the lumped-mass model
+also on the number of elements), which a few well-aligned echoes do not show.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+from scipy import signal
+
+from harness import analysis, calibration
+from harness.calibration import CageCoefficients, Estimate, StaticWeights
+from harness.fmu_runner import DEFAULT_FMU, FmuSession
+from models.tether_analytic import tip_mass_roots
+from harness.results import atomic_folder, read_timeseries, write_json, write_timeseries
+from harness.scenario import Scenario
+from harness.ship_input import ship_motion
+
+SHALLOW_LIMIT = 50.0  # m: deeper, T_0 no longer stands in for T_L (the paper)
+ECHO_COUNT = 5  # echoes sought after the largest jerk
+ECHO_SEARCH = 0.15  # half-width of each echo's search window, in round trips
+ECHO_TOLERANCE = 0.05  # largest offset of an echo from its prediction, in round trips
+ECHO_LOWPASS_HZ = 5.0  # corner of the zero-phase low-pass applied before picking echoes
+HARMONIC_BAND = (0.9, 5.0)  # Hz: above the 5th wave harmonic, up to mode ~4 at 1730 m
+MODE_SEARCH = 0.3  # largest distance of a peak from its predicted mode, in mode spacings
+SPECTRUM_SEGMENT = 100.0  # s, Welch segment of the harmonic record (0.01 Hz bins)
+
+
+@dataclass(frozen=True)
+class Record:
+    """A record file and the deployed length L [m] it was taken at."""
+
+    length: float
+    path: Path
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The estimates (95 % intervals) and what they came from.
+
+    static_lengths [m] and static_tensions [N]: the points of the W, W_CG line;
+    echo_times [s]; harmonic_frequencies [Hz] and harmonic_modes (mode numbers n);
+    wave speeds [m/s] and stiffnesses [N] None when the record was not given.
+    """
+
+    weights: StaticWeights
+    static_lengths: list[float]
+    static_tensions: list[float]
+    cage: CageCoefficients
+    shallow_length: float
+    wave_speed_echo: Estimate | None
+    echo_times: list[float]
+    wave_speed_harmonic: Estimate | None
+    harmonic_frequencies: list[float]
+    harmonic_modes: list[int]
+    axial_stiffness_echo: Estimate | None
+    axial_stiffness_harmonic: Estimate | None
+
+    def estimates(self) -> dict[str, tuple[Estimate | None, str, str]]:
+        """Each estimate by symbol with its unit and the parameter name it calibrates."""
+        return {
+            "W": (self.weights.weight_per_length, "N/m", "tether.weight_per_length"),
+            "W_CG": (self.weights.cage_weight, "N", "cage.weight"),
+            "M_CG": (self.cage.virtual_mass, "kg", "cage.mass"),
+            "CV_CG": (self.cage.drag, "kg/m", "cage.drag"),
+            "c (echo spacing)": (self.wave_speed_echo, "m/s", "wave_speed"),
+            "c (harmonic spacing)": (self.wave_speed_harmonic, "m/s", "wave_speed"),
+            "EA (echo spacing)": (self.axial_stiffness_echo, "N", "tether.axial_stiffness"),
+            "EA (harmonic spacing)": (self.axial_stiffness_harmonic, "N",
+                                      "tether.axial_stiffness"),
+        }
+
+    def to_dict(self, truth: dict[str, float] | None = None) -> dict:
+        """JSON-ready estimates (with ``true`` and ``inside`` when ``truth`` by parameter
+        name is given) and the data points they came from."""
+        result = {}
+        for symbol, (estimate, unit, parameter) in self.estimates().items():
+            if estimate is None:
+                continue
+            entry = {"parameter": parameter, "unit": unit, "value": estimate.value,
+                     "low": estimate.low, "high": estimate.high,
+                     "confidence": estimate.confidence}
+            if truth and parameter in truth:
+                entry.update(true=truth[parameter], inside=estimate.contains(truth[parameter]))
+            result[symbol] = entry
+        return {"estimates": result,
+                "static": {"length_m": self.static_lengths,
+                           "mean_top_tension_n": self.static_tensions},
+                "shallow_length_m": self.shallow_length,
+                "echo_times_s": self.echo_times,
+                "harmonic_frequencies_hz": self.harmonic_frequencies,
+                "harmonic_modes": self.harmonic_modes}
+
+
+def summary_lines(result: Calibration, true_values: dict[str, float] | None = None
+                  ) -> list[str]:
+    """One printable line per estimate: value, interval and (synthetic) the true value."""
+    lines = []
+    for symbol, entry in result.to_dict(true_values)["estimates"].items():
+        line = (f"{symbol:<22} {entry['value']:11.6g} {entry['unit']:<4} "
+                f"[{entry['low']:.6g}, {entry['high']:.6g}] "
+                f"({100 * entry['confidence']:.0f} %)")
+        if "true" in entry:
+            line += f"  true {entry['true']:.6g} ({'inside' if entry['inside'] else 'outside'})"
+        lines.append(line)
+    return lines
+
+
+def _column(table: dict[str, np.ndarray], record: Record, name: str) -> np.ndarray:
+    if name not in table:
+        raise ValueError(f"{record.path}: no column {name!r} (has {', '.join(table)})")
+    return table[name]
+
+
+def _shifted(estimate: Estimate, offset: float) -> Estimate:
+    return Estimate(estimate.value - offset, estimate.low - offset, estimate.high - offset,
+                    estimate.confidence)
+
+
+def fit_shallow(record: Record, weights: StaticWeights, known: Mapping[str, float]
+                ) -> CageCoefficients:
+    """M_CG and CV_CG from a shallow record (step 2 of the module docstring); ``known``:
+    FMU parameter values by name (tether.mass_per_length, tether.diameter,
+    tether.drag_coefficient, water.density)."""
+    if record.length > SHALLOW_LIMIT:
+        raise ValueError(f"{record.path}: the shallow record must be at L <= "
+                         f"{SHALLOW_LIMIT:g} m (T_0 ≈ T_L), got {record.length:g} m")
+    table = read_timeseries(record.path)[0]
+    tether_weight = weights.weight_per_length.value * record.length
+    fit = calibration.fit_cage_coefficients(
+        _column(table, record, "tension.top") - tether_weight,
+        _column(table, record, "cage.heave_acceleration"),
+        _column(table, record, "cage.heave_velocity"),
+        weights.cage_weight.value, positive="up")
+    tether_drag = 0.5 * known["water.density"] * known["tether.diameter"] \
+        * known["tether.drag_coefficient"] * record.length
+    return CageCoefficients(
+        _shifted(fit.virtual_mass, known["tether.mass_per_length"] * record.length),
+        _shifted(fit.drag, tether_drag))
+
+
+def _smoothed(time: np.ndarray, record: np.ndarray) -> np.ndarray:
+    """Zero-phase low-pass (order-4 Butterworth, ``ECHO_LOWPASS_HZ``) of a record."""
+    sos = signal.butter(4, ECHO_LOWPASS_HZ, fs=1.0 / float(time[1] - time[0]), output="sos")
+    return signal.sosfiltfilt(sos, record)
+
+
+def _largest_in(time: np.ndarray, record: np.ndarray, centre: float, half_width: float,
+                spacing: float) -> float | None:
+    """Time of the largest jerk of ``record`` within centre ± half_width [s], if any."""
+    found = analysis.echo_times(time, record, centre - half_width, centre + half_width,
+                                min_separation=spacing, height_fraction=1.0)
+    return float(found[0]) if len(found) else None
+
+
+def wave_speed_by_echoes(record: Record, wave_speed_guess: float
+                         ) -> tuple[Estimate, np.ndarray]:
+    """c from the echo spacing after the largest jerk of the top tension (step 3).
+
+    The tension is first low-passed (``_smoothed``: load-cell noise and the ringing of
+    the tether's high modes otherwise make jerks of their own); echo k is the largest
+    jerk within ±``ECHO_SEARCH`` round trips of t_0 + k·Δt, Δt the spacing so far
+    (starting from the guess), for k = 1 … ``ECHO_COUNT``.  The train ends at the
+    first echo (after the first) more than ``ECHO_TOLERANCE`` round trips from its
+    predicted time: later jerks then belong to something else (a second slack event,
+    a side lobe).  Returns the estimate and the echo times used [s].
+    """
+    table = read_timeseries(record.path)[0]
+    time = table["time"]
+    tension = _smoothed(time, _column(table, record, "tension.top"))
+    guess = 2.0 * record.length / wave_speed_guess
+    largest = float(time[np.argmax(np.abs(np.gradient(tension, time)))])
+    first = _largest_in(time, tension, largest, ECHO_SEARCH * guess, 0.5 * guess)
+    times, spacing = [first], guess
+    for k in range(1, ECHO_COUNT + 1):
+        predicted = first + k * spacing
+        found = _largest_in(time, tension, predicted, ECHO_SEARCH * guess, 0.5 * guess)
+        if found is None or (k > 1 and abs(found - predicted) > ECHO_TOLERANCE * guess):
+            break
+        times.append(found)
+        spacing = (found - first) / k
+    times = np.array(times)
+    return calibration.wave_speed_from_echoes(times, record.length), times
+
+
+def wave_speed_by_harmonics(record: Record, wave_speed_guess: float, mass_per_length: float,
+                            cage_mass: float) -> tuple[Estimate, np.ndarray, np.ndarray]:
+    """c from the natural frequencies of the cage acceleration (step 4); also returns the
+    frequencies [Hz] and mode numbers used.
+
+    Mode n (n = 1, 2, …, up to ``HARMONIC_BAND``) is the spectral peak nearest to its
+    predicted frequency β_n c/(2πL), if within ±``MODE_SEARCH`` mode spacings, with c
+    the guess at first and then from the modes found so far.
+    """
+    table = read_timeseries(record.path)[0]
+    time = table["time"]
+    spectrum = analysis.welch_spectrum(_column(table, record, "cage.heave_acceleration"),
+                                       float(time[1] - time[0]),
+                                       segment_duration=min(SPECTRUM_SEGMENT,
+                                                            (time[-1] - time[0]) / 4.0))
+    peaks = analysis.spectral_peaks(spectrum, f_min=HARMONIC_BAND[0], f_max=HARMONIC_BAND[1])
+    count = int(HARMONIC_BAND[1] * 2.0 * record.length / wave_speed_guess) + 2
+    betas = tip_mass_roots(mass_per_length * record.length / cage_mass, count)
+    speed, found, modes = wave_speed_guess, [], []
+    for n in range(1, count):
+        predicted = betas[n] * speed / (2.0 * math.pi * record.length)
+        spacing = speed / (2.0 * record.length)
+        if predicted > HARMONIC_BAND[1] or not len(peaks):
+            break
+        nearest = float(peaks[np.argmin(np.abs(peaks - predicted))])
+        if abs(nearest - predicted) <= MODE_SEARCH * spacing:
+            found.append(nearest)
+            modes.append(n)
+            speed = 2.0 * math.pi * record.length * nearest / betas[n]
+    estimate = calibration.wave_speed_from_harmonics(np.array(found), record.length,
+                                                     orders=betas[modes] / math.pi)
+    return estimate, np.array(found), np.array(modes)
+
+
+def calibrate(static: list[Record], shallow: Record, known: Mapping[str, float], *,
+              echo: Record | None = None, harmonic: Record | None = None,
+              mass_half_width: float = 0.06, wave_speed_guess: float = 3870.0
+              ) -> Calibration:
+    """Calibrate from record files (see the module docstring).
+
+    known: the FMU parameters taken as known, by name (a scenario's ``parameters``);
+    mass_half_width [kg/m]: uncertainty of tether.mass_per_length, for EA;
+    wave_speed_guess [m/s]: only places the echo search windows and the first mode
+    (within ~10 % is enough).  Raises ValueError (or SignalFileError) naming the
+    record that cannot be used.
+    """
+    mass_per_length = known["tether.mass_per_length"]
+    if len(static) < 3:
+        raise ValueError(f"need static records at 3 or more lengths, got {len(static)}")
+    lengths = [record.length for record in static]
+    tensions = [float(np.mean(_column(read_timeseries(r.path)[0], r, "tension.top")))
+                for r in static]
+    weights = calibration.fit_static_weights(np.array(lengths), np.array(tensions))
+    cage = fit_shallow(shallow, weights, known)
+    c_echo, times = wave_speed_by_echoes(echo, wave_speed_guess) if echo else (None, [])
+    c_harmonic, peaks, modes = (wave_speed_by_harmonics(harmonic, wave_speed_guess,
+                                                        mass_per_length,
+                                                        cage.virtual_mass.value)
+                                if harmonic else (None, [], []))
+
+    def stiffness(speed: Estimate | None) -> Estimate | None:
+        return None if speed is None else calibration.axial_stiffness(
+            speed, mass_per_length, mass_half_width)
+
+    return Calibration(weights, lengths, tensions, cage, shallow.length, c_echo,
+                       [float(t) for t in times], c_harmonic, [float(f) for f in peaks],
+                       [int(n) for n in modes], stiffness(c_echo), stiffness(c_harmonic))
+
+
+# ---------------------------------------------------------------------------------------
+# Synthetic records
+# ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SyntheticPlan:
+    """What ``--synthetic`` makes with the FMU (lengths [m], durations [s], noise).
+
+    Noise, independent per sample: tension_noise [N] on the top tension (a load cell
+    good to about 1 % of a 100 kN working load), acceleration_noise [m/s²] on the cage
+    acceleration (its velocity, integrated from it in practice, is left clean; the
+    noise biases M_CG low by the factor 1 - σ_noise²/σ_z̈², 0.015 % here).  The static
+    and shallow records are made without the wake model (``wake.enabled = false``):
+    eq. 19 has no wake term, so with it the fitted coefficients would be effective
+    values, not the parameters.  The deep
+    record keeps the scenario's wake (it changes neither c nor, much, the mode
+    frequencies; it makes slack and snap loads likelier, as in the paper), has the sea
+    scaled by deep_hs_factor so that snap loads occur, and a finer discretisation than
+    the default, which would bias c from the natural frequencies low: deep_max_step
+    [s] as the FMU's internal step (the trapezoidal-type integrator lengthens periods
+    by about (ω·h)²/12, 0.6 % at 4.5 Hz with the default 0.01 s) and deep_elements
+    elements (lumped masses lower mode frequencies by about (kl)²/24, 0.3 % for the 4th
+    mode at 1730 m with 50).
+    """
+
+    static_lengths: tuple[float, ...] = (218.0, 500.0, 800.0, 1100.0, 1400.0, 1730.0)
+    static_duration: float = 120.0
+    shallow_length: float = 30.0
+    shallow_duration: float = 600.0
+    deep_length: float = 1730.0
+    deep_duration: float = 600.0
+    deep_hs_factor: float = 1.5
+    deep_max_step: float = 0.0025
+    deep_elements: int = 200
+    tension_noise: float = 1000.0
+    acceleration_noise: float = 0.005
+    seed: int = 1
+
+
+def synthetic_record(session: FmuSession, case: Scenario, path: Path, plan: SyntheticPlan,
+                     rng: np.random.Generator, *, scale: float = 1.0,
+                     progress: bool | None = None) -> Record:
+    """One "measured" record: run ``case`` (its ship motion × ``scale``) and write the
+    top tension and cage acceleration with the plan's noise, and the cage velocity."""
+    motion = ship_motion(case).scaled(scale)
+    trajectory = session.run(case.parameters, motion, progress=progress)
+    samples = len(motion.time)
+    measured = {
+        "tension.top": trajectory["tension.top"]
+        + plan.tension_noise * rng.standard_normal(samples),
+        "cage.heave_acceleration": trajectory["cage.heave_acceleration"]
+        + plan.acceleration_noise * rng.standard_normal(samples),
+        "cage.heave_velocity": trajectory["cage.heave_velocity"]}
+    write_timeseries(path, motion.time, measured, trajectory.units)
+    return Record(case.parameters["tether.length"], path)
+
+
+def synthetic_records(scenario: Scenario, folder: Path, plan: SyntheticPlan = SyntheticPlan(),
+                      *, fmu: str | Path = DEFAULT_FMU, progress: bool | None = None
+                      ) -> dict[str, list[Record]]:
+    """Make the records with the FMU (the scenario's parameters and sea, see
+    SyntheticPlan) plus noise into ``folder``:
+    ``{"static": [...], "shallow": [r], "deep": [r]}``.  Each record has its own sea
+    realisation (``input.seed`` + record number, for kinds with a seed)."""
+    rng = np.random.default_rng(plan.seed)
+    no_wake = {"wake.enabled": False}
+    jobs = [("static", length, plan.static_duration, no_wake, 1.0)
+            for length in plan.static_lengths]
+    jobs += [("shallow", plan.shallow_length, plan.shallow_duration, no_wake, 1.0),
+             ("deep", plan.deep_length, plan.deep_duration,
+              {"solver.max_step": plan.deep_max_step,
+               "tether.elements": plan.deep_elements}, plan.deep_hs_factor)]
+    folder.mkdir(parents=True, exist_ok=True)
+    records: dict[str, list[Record]] = {"static": [], "shallow": [], "deep": []}
+    with FmuSession(fmu) as session:
+        for number, (role, length, duration, extra, scale) in enumerate(jobs):
+            changes = {"tether.length": length, "run.duration": duration, **extra}
+            if "input.seed" in scenario.values:
+                changes["input.seed"] = scenario.values["input.seed"] + number
+            records[role].append(synthetic_record(
+                session, scenario.with_values(changes), folder / f"{role}_{length:g}m.csv",
+                plan, rng, scale=scale, progress=progress))
+    return records
+
+
+def truth(scenario: Scenario) -> dict[str, float]:
+    """The true values of a synthetic calibration by parameter name (and wave_speed)."""
+    p = scenario.parameters
+    return {"tether.weight_per_length": p["tether.weight_per_length"],
+            "cage.weight": p["cage.weight"] + p["rov.weight"],
+            "cage.mass": p["cage.mass"] + p["rov.mass"], "cage.drag": p["cage.drag"],
+            "wave_speed": math.sqrt(p["tether.axial_stiffness"] / p["tether.mass_per_length"]),
+            "tether.axial_stiffness": p["tether.axial_stiffness"]}
+
+
+def write_calibration(result: Calibration, folder: Path, *,
+                      true_values: dict[str, float] | None = None,
+                      records: dict[str, list[Record]] | None = None) -> Path:
+    """``calibration.json`` into ``folder`` (atomically, see harness.results); synthetic
+    records are moved in beside it under ``records/``."""
+    with atomic_folder(folder) as staging:
+        content = result.to_dict(true_values)
+        if records:
+            (staging / "records").mkdir()
+            content["records"] = {}
+            for role, found in records.items():
+                for record in found:
+                    record.path.rename(staging / "records" / record.path.name)
+                content["records"][role] = [{"length_m": r.length,
+                                             "file": f"records/{r.path.name}"}
+                                            for r in found]
+        write_json(staging / "calibration.json", content)
+    return folder

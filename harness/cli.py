@@ -1,0 +1,222 @@
+"""tethersim: run scenarios through TetherCage.fmu, calibrate, study sensitivity.
+
+    tethersim run [SCENARIO.toml] [--set KEY=VALUE ...] [--output DIR] [--duration S]
+                  [--no-plots]
+    tethersim sensitivity [SCENARIO.toml] [--set ...] [--output DIR] [--duration S]
+    tethersim calibrate --synthetic [SCENARIO.toml] [--set ...] [--output DIR]
+    tethersim calibrate --static L=FILE --static L=FILE --static L=FILE
+                        --shallow L=FILE [--echo L=FILE] [--harmonic L=FILE]
+    tethersim scenario [SCENARIO.toml] [--set ...]     # print the full scenario
+
+Without a scenario file the default scenario is used: the main job (ROPOS at 1730 m in
+an irregular sea, 1200 s; see harness.scenario).  Bad scenarios, records or
+parameters give one line on stderr naming the file, line or key, and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+import textwrap
+from pathlib import Path
+
+from harness.fmu_runner import DEFAULT_FMU, FmuError
+from harness.scenario import MAIN_JOB_NOTE, Scenario, ScenarioError, load_scenario
+from harness.signals import SignalFileError
+
+USER_ERRORS = (ScenarioError, SignalFileError, FmuError)
+"""Errors caused by the user's files or values: reported in one line, exit code 2."""
+
+
+def _scenario_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", nargs="?", type=Path,
+                        help="scenario TOML file (default: the main job)")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE",
+                        help="change a scenario key, e.g. --set tether.length=975 "
+                             "--set input.hs=3 (repeatable)")
+    parser.add_argument("--fmu", type=Path, default=DEFAULT_FMU,
+                        help=f"the FMU to run (default {DEFAULT_FMU})")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="no progress bar (it shows on a terminal for long runs)")
+
+
+def _load(args: argparse.Namespace, duration: float | None = None) -> Scenario:
+    extra = [f"run.duration={duration!r}"] if duration is not None else []
+    return load_scenario(args.scenario, args.overrides + extra)
+
+
+def _progress(args: argparse.Namespace) -> bool | None:
+    return False if args.no_progress else None
+
+
+def _record(text: str):
+    """``L=FILE`` → calibration_job.Record (argparse type)."""
+    from harness.calibration_job import Record
+    length, sep, path = text.partition("=")
+    try:
+        value = float(length)
+    except ValueError:
+        value = float("nan")
+    if not sep or not path or not value > 0.0:
+        raise argparse.ArgumentTypeError(f"expected LENGTH=FILE with the deployed length "
+                                         f"in m, e.g. 30=shallow.csv; got {text!r}")
+    return Record(value, Path(path))
+
+
+def _command_run(args: argparse.Namespace) -> int:
+    from harness.api import run
+    result = run(_load(args, args.duration), output=args.output, fmu=args.fmu,
+                 plots=not args.plots_off, progress=_progress(args))
+    s = result.summary
+    events = sum(len(found) for found in s["snap_events"].values())
+    print(f"results: {result.folder}")
+    print(f"  {s['simulated_time_s']:g} s simulated in {s['simulation_wall_time_s']:.1f} s "
+          f"({s['real_time_factor']:.0f}x real time), {s['wall_time_s']:.1f} s in all")
+    print(f"  top tension {s['tension']['tension.top']['min'] / 1e3:.1f}-"
+          f"{s['tension']['tension.top']['max'] / 1e3:.1f} kN, slack "
+          f"{100 * s['slack_time_fraction']:.2g} % of the time, {events} snap event(s)")
+    return 0
+
+
+def _command_sensitivity(args: argparse.Namespace) -> int:
+    from harness.sensitivity import sensitivity, write_sensitivity
+    scenario = _load(args, args.duration)
+    result = sensitivity(scenario, fraction=args.fraction, fmu=args.fmu,
+                         progress=_progress(args))
+    folder = args.output or scenario.output_folder.with_name(f"{scenario.name}-sensitivity")
+    write_sensitivity(result, scenario, folder)
+    print(f"results: {folder}")
+    for label, change in result.magnitude_change.items():
+        print(f"  {label:<30} |H| {change.min():+6.1f} … {change.max():+6.1f} %, phase "
+              f"{result.phase_change[label].min():+6.1f} … "
+              f"{result.phase_change[label].max():+6.1f} deg")
+    return 0
+
+
+def _command_calibrate(args: argparse.Namespace) -> int:
+    from harness import calibration_job as job
+    scenario = _load(args)
+    folder = args.output or scenario.output_folder.with_name("calibration")
+    records = true_values = None
+    if args.synthetic:
+        if args.static or args.shallow or args.echo or args.harmonic:
+            raise ScenarioError("tethersim calibrate", None, "--synthetic makes its own "
+                                "records: give no --static/--shallow/--echo/--harmonic")
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        scratch = Path(tempfile.mkdtemp(prefix=".records.", dir=folder.parent))
+        plan = job.SyntheticPlan(seed=args.seed)
+        records = job.synthetic_records(scenario, scratch, plan, fmu=args.fmu,
+                                        progress=_progress(args))
+        static, shallow, echo = records["static"], records["shallow"][0], records["deep"][0]
+        harmonic = echo
+        true_values = job.truth(scenario)
+    else:
+        if len(args.static) < 3 or args.shallow is None:
+            raise ScenarioError("tethersim calibrate", None, "give --synthetic, or "
+                                "--static L=FILE at 3 or more lengths and --shallow L=FILE")
+        static, shallow, echo, harmonic = args.static, args.shallow, args.echo, args.harmonic
+    try:
+        result = job.calibrate(static, shallow, scenario.parameters, echo=echo,
+                               harmonic=harmonic, mass_half_width=args.mass_error,
+                               wave_speed_guess=args.wave_speed_guess)
+        job.write_calibration(result, folder, true_values=true_values, records=records)
+    finally:
+        if records:
+            shutil.rmtree(scratch, ignore_errors=True)
+    print(f"results: {folder / 'calibration.json'}")
+    for line in job.summary_lines(result, true_values):
+        print(f"  {line}")
+    return 0
+
+
+def _command_scenario(args: argparse.Namespace) -> int:
+    note = MAIN_JOB_NOTE if args.scenario is None else str(args.scenario)
+    print(textwrap.fill(note, width=88, initial_indent="# ", subsequent_indent="# "))
+    print(_load(args).to_toml(comments=True), end="")
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    """The ``tethersim`` argument parser."""
+    main_parser = argparse.ArgumentParser(
+        prog="tethersim", description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__.split("\n\n", 1)[1])
+    commands = main_parser.add_subparsers(dest="command", required=True)
+
+    run = commands.add_parser("run", help="run a scenario and write its results folder")
+    _scenario_options(run)
+    run.add_argument("--output", type=Path, help="results folder (default: "
+                     "run.output/run.name, results/main for the main job)")
+    run.add_argument("--duration", type=float, help="simulated time [s] (run.duration)")
+    run.add_argument("--no-plots", dest="plots_off", action="store_true",
+                     help="write no PNG figures")
+    run.set_defaults(handler=_command_run)
+
+    sens = commands.add_parser("sensitivity", help="sensitivity of H to ±15 %% in M_CG, "
+                               "CV_CG, EA (7 runs)")
+    _scenario_options(sens)
+    sens.add_argument("--output", type=Path, help="results folder (default: "
+                      "run.output/<run.name>-sensitivity)")
+    sens.add_argument("--duration", type=float, default=600.0,
+                      help="simulated time of each run [s] (default 600, replacing the "
+                           "scenario's)")
+    sens.add_argument("--fraction", type=float, default=0.15,
+                      help="relative change of each coefficient (default 0.15)")
+    sens.set_defaults(handler=_command_sensitivity)
+
+    cal = commands.add_parser("calibrate", help="W, W_CG, M_CG, CV_CG, c and EA with 95 %% "
+                              "intervals (paper §4)")
+    _scenario_options(cal)
+    cal.add_argument("--synthetic", action="store_true",
+                     help="make the records with the FMU from the scenario (+ noise) and "
+                          "report the true values beside the estimates")
+    cal.add_argument("--seed", type=int, default=1, help="noise seed of --synthetic")
+    cal.add_argument("--static", type=_record, action="append", default=[],
+                     metavar="L=FILE", help="static record at deployed length L [m] "
+                                            "(repeat for 3 or more lengths)")
+    cal.add_argument("--shallow", type=_record, metavar="L=FILE",
+                     help="shallow record (L <= 50 m) for M_CG and CV_CG")
+    cal.add_argument("--echo", type=_record, metavar="L=FILE",
+                     help="deep record with a snap load, for c by echo spacing")
+    cal.add_argument("--harmonic", type=_record, metavar="L=FILE",
+                     help="deep record, for c by natural-frequency spacing")
+    cal.add_argument("--mass-error", type=float, default=0.06,
+                     help="uncertainty of tether.mass_per_length [kg/m] for EA = m c² "
+                          "(default 0.06, the paper's)")
+    cal.add_argument("--wave-speed-guess", type=float, default=3870.0,
+                     help="rough strain-wave speed [m/s] to place the echo and mode "
+                          "searches (default 3870)")
+    cal.add_argument("--output", type=Path, help="results folder (default: "
+                     "run.output/calibration)")
+    cal.set_defaults(handler=_command_calibrate)
+
+    show = commands.add_parser("scenario", help="print the whole scenario as TOML, with "
+                               "units and descriptions")
+    _scenario_options(show)
+    show.set_defaults(handler=_command_scenario)
+    return main_parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``tethersim``; returns the exit code."""
+    args = parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except USER_ERRORS as err:
+        print(f"tethersim: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:  # a record or an output folder that cannot be read/written
+        print(f"tethersim: error: {err.filename}: {err.strerror}", file=sys.stderr)
+        return 2
+    except ValueError as err:
+        if args.command != "calibrate":
+            raise
+        print(f"tethersim: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,219 @@
+"""Drive TetherCage.fmu with a sheave motion through fmpy, in a tight co-simulation loop.
+
+Per communication step ``k`` (time ``t_k``) the loop sets the three ship inputs to the
+motion's samples at ``t_k``, calls ``fmi2DoStep(t_k, step)`` and reads every output at
+``t_{k+1}`` into preallocated arrays; the outputs at ``t_0`` are those after
+initialisation (the static equilibrium).  So every recorded array has one sample per
+motion sample, on the motion's time grid, and ``outputs[k]`` is the FMU's state at
+``time[k]``.  The inputs are also set before leaving initialisation mode, so the FMU
+starts with the sheave at ``heave[0]``.
+
+Units and signs are the FMU's: SI, heave positive UP, tension positive in tension.
+
+fmpy reports a failed FMI call as ``FMICallException`` ("fmi2DoStep failed with status
+3"); the FMU says why in its log (e.g. ``tether.elements: must be >= 1, got 0``).  The
+runner captures the log through fmpy's logger callback and raises :class:`FmuError`
+carrying those messages.
+"""
+
+from __future__ import annotations
+
+import errno
+import shutil
+import sys
+import time as clock
+from ctypes import byref
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+from tqdm import tqdm
+
+from harness.signals import ShipMotion
+
+DEFAULT_FMU = Path(__file__).resolve().parent.parent / "build" / "fmu" / "TetherCage.fmu"
+INPUTS = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
+_ERROR = 3  # fmi2Error: log messages at or above it explain a failure
+_FATAL = 4  # fmi2Fatal
+_PROGRESS_CHUNK = 2000  # steps between progress-bar updates
+_PROGRESS_DELAY = 3.0  # s of wall time before the bar appears
+
+
+class FmuError(RuntimeError):
+    """An FMI call failed; the message is the FMU's own explanation (its error log)."""
+
+    def __init__(self, call: str, messages: list[str]) -> None:
+        self.call = call
+        self.messages = messages
+        super().__init__("; ".join(messages) if messages else call)
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """One run: every input and output of the FMU on the motion's time grid.
+
+    time [s]; signals: arrays by FMU variable name (the three ship inputs, then every
+    output in model-description order; Booleans as bool, Integers as int); units: the
+    unit of each signal ("" if none); wall_time [s] of the co-simulation loop (without
+    extracting and loading the FMU); fmu: the FMU file.
+    """
+
+    time: np.ndarray
+    signals: dict[str, np.ndarray]
+    units: dict[str, str]
+    wall_time: float
+    fmu: Path
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second of the loop."""
+        return float(self.time[-1] - self.time[0]) / self.wall_time
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.signals[name]
+
+
+class _Log:
+    """Collects the FMU's log messages through an fmi2CallbackLogger."""
+
+    def __init__(self) -> None:
+        self.messages: list[tuple[int, str]] = []
+
+        def record(_component, _instance, status, _category, message) -> None:
+            self.messages.append((status, message.decode("utf-8", "replace")))
+
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(record)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self.callbacks))  # formats the variadic message in C
+
+    def errors(self) -> list[str]:
+        """Messages of status error or fatal, the model's own first (pythonfmu adds a
+        generic fatal 'py exception' line after it)."""
+        errors = [text for status, text in self.messages if status >= _ERROR]
+        specific = [text for text in errors if "Fatal py exception" not in text]
+        return specific or errors
+
+
+class FmuSession:
+    """An FMU extracted once for several runs: ``with FmuSession(path) as fmu: fmu.run(…)``.
+
+    The extraction folder is removed on leaving the ``with`` block.
+    """
+
+    def __init__(self, path: str | Path = DEFAULT_FMU) -> None:
+        self.path = Path(path).resolve()
+        if not self.path.is_file():
+            raise FileNotFoundError(errno.ENOENT, "FMU not found (build it with "
+                                    "'./build.sh fmus')", str(self.path))
+        self.description = read_model_description(str(self.path))
+        self.variables = {v.name: v for v in self.description.modelVariables}
+        missing = [name for name in INPUTS if name not in self.variables]
+        if missing:
+            raise ValueError(f"{self.path}: no input {', '.join(missing)}")
+        self.outputs = [v for v in self.description.modelVariables if v.causality == "output"]
+        self.folder: str | None = None
+
+    def __enter__(self) -> FmuSession:
+        self.folder = extract(str(self.path))
+        return self
+
+    def __exit__(self, *exc) -> None:
+        shutil.rmtree(self.folder, ignore_errors=True)
+        self.folder = None
+
+    def run(self, parameters: Mapping[str, object], motion: ShipMotion, *,
+            progress: bool | None = None) -> Trajectory:
+        """Co-simulate ``motion`` with the given parameter values (by variable name).
+
+        progress: show a tqdm bar on stderr (None: when stderr is a terminal); it
+        appears only once the run has taken a few seconds.  Raises :class:`FmuError`
+        when the FMU rejects a parameter or a step, ``KeyError`` for a parameter the
+        FMU does not have.
+        """
+        if self.folder is None:
+            raise RuntimeError("FmuSession.run outside its 'with' block")
+        log = _Log()
+        slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.folder,
+                          modelIdentifier=self.description.coSimulation.modelIdentifier,
+                          instanceName=self.description.modelName)
+        slave.instantiate(callbacks=log.callbacks, loggingOn=True)
+        fatal = False
+        try:
+            slave.setupExperiment(startTime=float(motion.time[0]))
+            slave.enterInitializationMode()
+            self._set_parameters(slave, parameters)
+            inputs = [self.variables[name].valueReference for name in INPUTS]
+            samples = np.column_stack([motion.heave, motion.velocity, motion.acceleration])
+            slave.setReal(inputs, list(samples[0]))
+            slave.exitInitializationMode()
+            started = clock.perf_counter()
+            records = self._loop(slave, inputs, samples, motion, progress)
+            wall_time = clock.perf_counter() - started
+            slave.terminate()
+        except FMICallException as err:
+            fatal = err.status == _FATAL
+            raise FmuError(str(err), log.errors()) from None
+        finally:
+            if not fatal:  # after fmi2Fatal no FMI call is allowed, not even FreeInstance
+                slave.freeInstance()
+        signals = dict(zip(INPUTS, samples.T))
+        signals.update(records)
+        units = {name: self.variables[name].unit or "" for name in signals}
+        return Trajectory(motion.time, signals, units, wall_time, self.path)
+
+    def _set_parameters(self, slave: FMU2Slave, parameters: Mapping[str, object]) -> None:
+        setters = {"Real": (slave.setReal, float), "Integer": (slave.setInteger, int),
+                   "Boolean": (slave.setBoolean, bool)}
+        for name, value in parameters.items():
+            variable = self.variables.get(name)
+            if variable is None or variable.causality != "parameter":
+                raise KeyError(f"{self.path.name} has no parameter {name!r}")
+            setter, cast = setters[variable.type]
+            setter([variable.valueReference], [cast(value)])
+
+    def _loop(self, slave: FMU2Slave, inputs: list[int], samples: np.ndarray,
+              motion: ShipMotion, progress: bool | None) -> dict[str, np.ndarray]:
+        getters = {"Real": slave.getReal, "Integer": slave.getInteger,
+                   "Boolean": slave.getBoolean}
+        dtypes = {"Real": float, "Integer": np.int64, "Boolean": bool}
+        groups = []  # (getter, value references, record array, variables), one per type
+        for kind, getter in getters.items():
+            group = [v for v in self.outputs if v.type == kind]
+            if group:
+                groups.append((getter, [v.valueReference for v in group],
+                               np.empty((len(samples), len(group)), dtype=dtypes[kind]),
+                               group))
+        for getter, references, array, _ in groups:
+            array[0] = getter(references)
+        steps, dt, times = len(samples) - 1, motion.dt, motion.time
+        bar = tqdm(total=steps, unit="step", unit_scale=True, delay=_PROGRESS_DELAY,
+                   disable=not (sys.stderr.isatty() if progress is None else progress),
+                   desc=f"{self.path.stem} {times[-1] - times[0]:g} s")
+        with bar:
+            set_inputs, do_step = slave.setReal, slave.doStep
+            for k in range(steps):
+                set_inputs(inputs, samples[k].tolist())
+                do_step(times[k], dt)
+                for getter, references, array, _ in groups:
+                    array[k + 1] = getter(references)
+                if (k + 1) % _PROGRESS_CHUNK == 0:
+                    bar.update(_PROGRESS_CHUNK)
+            bar.update(steps % _PROGRESS_CHUNK)
+        columns = {variable.name: array[:, column] for _, _, array, group in groups
+                   for column, variable in enumerate(group)}
+        return {variable.name: columns[variable.name] for variable in self.outputs}
+
+
+def simulate(parameters: Mapping[str, object], motion: ShipMotion, *,
+             fmu: str | Path = DEFAULT_FMU, progress: bool | None = None) -> Trajectory:
+    """One run: extract the FMU, co-simulate, remove the extraction (see FmuSession.run)."""
+    with FmuSession(fmu) as session:
+        return session.run(parameters, motion, progress=progress)

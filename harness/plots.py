@@ -1,0 +1,188 @@
+"""PNG figures of a run (matplotlib, no GUI: figures are drawn straight to Agg files).
+
+Axes carry units; tensions are drawn in kN, heave in m (positive UP), frequency in Hz,
+phase in degrees (negative: the cage lags the ship).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from harness.analysis import SnapEvent
+from harness.fmu_runner import Trajectory
+from harness.report import WAVE_BAND, Report, Spectral
+
+MAX_SNAP_PANELS = 6
+ECHOES_MARKED = 5  # round trips marked after each re-tension
+_DPI = 110
+
+
+def _save(figure: Figure, path: Path) -> Path:
+    figure.savefig(path, dpi=_DPI)
+    return path
+
+
+def time_series(trajectory: Trajectory, path: Path) -> Path:
+    """Ship and cage heave [m] and top and cage tension [kN] against time [s]."""
+    figure = Figure(figsize=(11, 6.5), layout="constrained")
+    heave, tension = figure.subplots(2, 1, sharex=True)
+    time = trajectory.time
+    heave.plot(time, trajectory["ship.heave"], lw=0.6, label="ship (sheave) heave")
+    heave.plot(time, trajectory["cage.heave"], lw=0.6, label="cage heave")
+    heave.set_ylabel("heave, up [m]")
+    tension.plot(time, trajectory["tension.top"] / 1e3, lw=0.6, label="tension at the ship")
+    tension.plot(time, trajectory["tension.cage"] / 1e3, lw=0.6, label="tension at the cage")
+    tension.set_ylabel("tension [kN]")
+    tension.set_xlabel("time [s]")
+    for axes in (heave, tension):
+        axes.legend(loc="upper right")
+        axes.grid(alpha=0.3)
+    return _save(figure, path)
+
+
+def spectrum(report: Report, path: Path) -> Path:
+    """Welch spectrum of cage acceleration [(m/s²)²/Hz] with the odd harmonics of the
+    excitation peak and the rod-with-tip-mass natural frequencies marked."""
+    spectral: Spectral = report.spectral
+    cage = spectral.cage_acceleration
+    figure = Figure(figsize=(10, 5.5), layout="constrained")
+    axes = figure.subplots()
+    keep = cage.frequency > 0.0
+    axes.loglog(cage.frequency[keep], cage.density[keep], lw=0.8, color="k",
+                label="cage acceleration")
+    axes.axvspan(*WAVE_BAND, color="tab:blue", alpha=0.1, label="wave band")
+    axes.axvline(spectral.excitation_peak, color="tab:blue", lw=1.0,
+                 label=f"excitation peak {spectral.excitation_peak:.3g} Hz")
+    for harmonic in spectral.harmonics:
+        axes.axvline(harmonic.expected, color="tab:orange", ls="--", lw=1.0,
+                     label=f"{harmonic.order}f = {harmonic.expected:.3g} Hz "
+                           f"({100 * harmonic.variance_fraction:.2g} % of variance)")
+    for order, frequency in enumerate(report.natural_frequencies, start=1):
+        axes.axvline(frequency, color="tab:green", ls=":", lw=1.2,
+                     label=f"f{order} = {frequency:.3g} Hz (rod + tip mass)")
+    axes.set_xlim(0.03, min(10.0, cage.frequency[-1]))
+    axes.set_xlabel("frequency [Hz]")
+    axes.set_ylabel("spectral density [(m/s²)²/Hz]")
+    axes.set_title(f"Welch spectrum, {cage.n_averages:.0f} equivalent averages")
+    axes.grid(alpha=0.3, which="both")
+    axes.legend(fontsize=8, loc="lower left")
+    return _save(figure, path)
+
+
+def transfer_function(report: Report, path: Path) -> Path:
+    """|H|, phase [deg] with the confidence band, and coherence over the wave band."""
+    tf = report.spectral.transfer
+    figure = Figure(figsize=(8, 8), layout="constrained")
+    magnitude, phase, coherence = figure.subplots(3, 1, sharex=True)
+    level = f"{100 * tf.confidence:.0f} % confidence"
+    magnitude.plot(tf.frequency, tf.magnitude, "o-", ms=3, color="k", label="|H|")
+    magnitude.fill_between(tf.frequency, *tf.magnitude_interval(), alpha=0.25, label=level)
+    magnitude.set_ylabel("|H| cage/ship heave [m/m]")
+    degrees = [np.degrees(bound) for bound in tf.phase_interval()]
+    phase.plot(tf.frequency, np.degrees(tf.phase), "o-", ms=3, color="k", label="phase")
+    phase.fill_between(tf.frequency, *degrees, alpha=0.25, label=level)
+    phase.set_ylabel("phase of H [deg]")
+    coherence.plot(tf.frequency, tf.coherence, "o-", ms=3, color="k")
+    coherence.set_ylim(0.0, 1.05)
+    coherence.set_ylabel("coherence γ² [1]")
+    coherence.set_xlabel("frequency [Hz]")
+    magnitude.set_title(f"Ship heave → cage heave, {tf.n_averages:.0f} equivalent averages")
+    for axes in (magnitude, phase, coherence):
+        axes.grid(alpha=0.3)
+    magnitude.legend()
+    phase.legend()
+    return _save(figure, path)
+
+
+def snap_windows(report: Report) -> list[tuple[float, float, list[tuple[str, SnapEvent]]]]:
+    """Time windows [s] around the snap events of both tensions, overlapping ones merged,
+    each with its (tension name, event) pairs: from 2 s before the slack starts to
+    ECHOES_MARKED + 1 round trips (at least 3 s) after re-tension; at most
+    MAX_SNAP_PANELS, earliest first."""
+    events = sorted(((name, e) for name, found in report.snap_events.items() for e in found),
+                    key=lambda pair: pair[1].slack_start)
+    tail = max(3.0, (ECHOES_MARKED + 1) * report.round_trip)
+    windows: list[tuple[float, float, list[tuple[str, SnapEvent]]]] = []
+    for name, event in events:
+        start, end = event.slack_start - 2.0, event.retension_time + tail
+        if windows and start <= windows[-1][1]:
+            first, last, members = windows[-1]
+            windows[-1] = (first, max(last, end), members + [(name, event)])
+        else:
+            windows.append((start, end, [(name, event)]))
+    return windows[:MAX_SNAP_PANELS]
+
+
+def snap_events(trajectory: Trajectory, report: Report, path: Path) -> Path | None:
+    """Zoom on each snap event: both tensions [kN], the slack interval, the peak and the
+    strain-wave arrivals at the ship and at the cage after the re-tension (the wave
+    starts at the end that went slack and arrives at the other after half a round trip
+    2L/c).  None (no file) when the run has no snap event."""
+    windows = snap_windows(report)
+    if not windows:
+        return None
+    figure = Figure(figsize=(11, 3.0 * len(windows)), layout="constrained")
+    panels = figure.subplots(len(windows), 1, squeeze=False)[:, 0]
+    time = trajectory.time
+    for axes, (start, end, events) in zip(panels, windows):
+        keep = (time >= start) & (time <= end)
+        axes.plot(time[keep], trajectory["tension.top"][keep] / 1e3, lw=0.9,
+                  label="tension at the ship")
+        axes.plot(time[keep], trajectory["tension.cage"][keep] / 1e3, lw=0.9,
+                  label="tension at the cage")
+        for name, event in events:
+            axes.axvspan(event.slack_start, event.slack_end, color="0.85")
+            ship_offset = 0.5 if name == "tension.cage" else 1.0
+            for k in range(ECHOES_MARKED):
+                for offset, colour in ((ship_offset, "tab:blue"), (1.5 - ship_offset,
+                                                                   "tab:orange")):
+                    axes.axvline(event.retension_time + (k + offset) * report.round_trip,
+                                 color=colour, ls=":", lw=0.8)
+            axes.plot(event.peak_time, event.peak_tension / 1e3, "v", color="tab:red")
+        first_name, first = events[0]
+        axes.set_ylabel("tension [kN]")
+        axes.set_title(f"snap ({first_name}) at {first.retension_time:.2f} s; grey: slack; "
+                       f"dotted: strain-wave arrivals at the ship (blue) and at the cage "
+                       f"(orange), 2L/c = {report.round_trip:.3f} s", fontsize=9)
+        axes.grid(alpha=0.3)
+    panels[0].legend(loc="upper right")
+    panels[-1].set_xlabel("time [s]")
+    return _save(figure, path)
+
+
+def sensitivity(frequency: np.ndarray, magnitude_change: dict[str, np.ndarray],
+                phase_change: dict[str, np.ndarray], path: Path) -> Path:
+    """Relative change of |H| [%] and change of phase [deg] per perturbed case (the
+    paper's Fig. 8); case labels like ``"cage.mass +15 %"``, one colour per parameter,
+    solid for increases, dashed for decreases."""
+    figure = Figure(figsize=(9, 7), layout="constrained")
+    magnitude, phase = figure.subplots(2, 1, sharex=True)
+    colours: dict[str, str] = {}
+    for label in magnitude_change:
+        parameter = label.split()[0]
+        colour = colours.setdefault(parameter, f"C{len(colours)}")
+        style = "-" if "+" in label else "--"
+        magnitude.plot(frequency, magnitude_change[label], style, color=colour, label=label)
+        phase.plot(frequency, phase_change[label], style, color=colour, label=label)
+    magnitude.set_ylabel("change of |H| [%]")
+    phase.set_ylabel("change of phase of H [deg]")
+    phase.set_xlabel("frequency [Hz]")
+    for axes in (magnitude, phase):
+        axes.axhline(0.0, color="k", lw=0.6)
+        axes.grid(alpha=0.3)
+    magnitude.legend(fontsize=8, ncols=3)
+    magnitude.set_title("Sensitivity of H (ship heave → cage heave)")
+    return _save(figure, path)
+
+
+def run_figures(trajectory: Trajectory, report: Report, folder: Path) -> list[Path]:
+    """Every figure of a run into ``folder``; the spectral ones only if analysed."""
+    paths = [time_series(trajectory, folder / "timeseries.png")]
+    if report.spectral is not None:
+        paths.append(spectrum(report, folder / "spectrum.png"))
+        paths.append(transfer_function(report, folder / "transfer_function.png"))
+    snaps = snap_events(trajectory, report, folder / "snap_events.png")
+    return paths + ([snaps] if snaps else [])

@@ -1,0 +1,503 @@
+"""Scenarios: one run of TetherCage.fmu described in a TOML file.
+
+A scenario holds every FMU parameter, the ship-motion input and the run settings.  Its
+keys are the FMU's structured names, grouped in TOML tables by their first part::
+
+    gravity = 9.81                 # top-level: names without a dot
+
+    [tether]                       # tether.length, tether.elements, …
+    length = 1730.0
+    [cage]                         # cage.mass, cage.weight, cage.drag
+    [rov]
+    [wake]
+    [water]
+    [solver]
+    [ship]
+    use_acceleration_input = true  # the harness always feeds a consistent acceleration
+
+    [input]                        # the sheave motion, heave positive UP
+    kind = "irregular"             # irregular | regular | record | chirp | noise
+    hs = 5.0                       # keys depend on the kind: see INPUT_KINDS
+    [run]
+    duration = 1200.0              # s
+    step = 0.01                    # s, FMU communication step
+    ramp = 30.0                    # s, fade-in of the input (0: none)
+    output = "results"             # parent folder of the results folder
+    name = "main"                  # results folder name (default: the file's stem)
+
+Every key is optional; the defaults are the FMU's (the ROPOS system of the paper at
+1730 m, MODEL.md §5) and the project's main job (``MAIN_JOB_NOTE``).  ``tethersim
+scenario`` prints the whole default scenario with units and descriptions.
+
+Values are checked for type (a float key takes an integer; an integer key only an
+integer; booleans are only ``true``/``false``); physical ranges of FMU parameters are
+checked by the FMU itself.  Input files (``input.file``, ``input.rao_table``) named in
+a scenario file are relative to that file's folder, on the command line to the working
+folder; ``run.output`` is relative to the working folder.
+Every problem raises :class:`ScenarioError` naming the file, the line (when known) and
+the key.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import os
+import re
+import tomllib
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Callable, Iterable, Mapping
+
+from models.tether_params import TetherCageParameters
+
+MAIN_JOB_NOTE = (
+    "Main job: ROPOS at 1730 m in a JONSWAP sea Hs = 5 m, Tp = 6.67 s (peak 0.15 Hz), "
+    "gamma = 3.3, through the default ~70 m research-vessel sheave RAO "
+    "(harness.signals.research_vessel_rao, |H| = 0.43 at the peak): expected sheave "
+    "std 0.51 m, i.e. significant sheave motion 4 std = 2.0 m, amplitude about 1 m; "
+    "98.6 % of its variance in the 0.1-0.25 Hz wave band; sheave spectrum peak 0.147 Hz.")
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used: ``<where>: <key>: <problem>``.
+
+    ``where`` is the file (with ``line n`` when known) or the ``--set`` text; the parts
+    are also attributes ``source``, ``line``, ``key`` and ``problem``.
+    """
+
+    def __init__(self, source: str, key: str | None, problem: str,
+                 line: int | None = None) -> None:
+        self.source, self.key, self.problem, self.line = source, key, problem, line
+        where = f"{source}: line {line}" if line else source
+        super().__init__(f"{where}: {key}: {problem}" if key else f"{where}: {problem}")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One scenario key.
+
+    kind: "float", "int", "bool", "str" or "column" (an integer index or a name);
+    default None means optional and absent unless given (``required``: must be given);
+    check: (predicate, problem) applied to the typed value; choices: allowed strings;
+    path: a file name, relative to the scenario file's folder when given in the file.
+    """
+
+    kind: str
+    default: object = None
+    unit: str = ""
+    description: str = ""
+    required: bool = False
+    check: tuple[Callable[[object], bool], str] | None = None
+    choices: tuple[str, ...] = ()
+    path: bool = False
+
+
+def _positive() -> tuple[Callable[[object], bool], str]:
+    return (lambda v: v > 0.0, "must be > 0")
+
+
+def _parameter_settings() -> dict[str, Setting]:
+    settings = {}
+    for f in fields(TetherCageParameters):
+        meta = f.metadata
+        settings[meta["name"]] = Setting(str(f.type), f.default, meta["unit"],
+                                         meta["description"])
+    settings["ship.use_acceleration_input"] = Setting(
+        "bool", True, "", "true: the FMU takes the sheave acceleration input (the harness "
+        "always supplies one consistent with heave and velocity); false: it estimates it "
+        "from successive velocity samples (half a step late)")
+    return settings
+
+
+PARAMETERS: dict[str, Setting] = _parameter_settings()
+"""FMU parameters by structured name (the FMU's defaults, except as noted)."""
+
+_PLAIN_NAME = (lambda v: bool(v) and "/" not in v and "\\" not in v and v not in (".", ".."),
+               "must be a plain folder name (no '/', not '.' or '..')")
+RUN: dict[str, Setting] = {
+    "run.duration": Setting("float", 1200.0, "s", "Simulated time", check=_positive()),
+    "run.step": Setting("float", 0.01, "s", "Communication step of the FMU (input sampling)",
+                        check=_positive()),
+    "run.ramp": Setting("float", 30.0, "s", "Fade-in of the ship motion from rest "
+                        "(harness.signals.ramp_in; 0: none)",
+                        check=(lambda v: v >= 0.0, "must be >= 0")),
+    "run.output": Setting("str", "results", "", "Parent folder of the results folder "
+                          "(relative to the working folder)"),
+    "run.name": Setting("str", None, "", "Results folder name (default: the scenario "
+                        "file's stem, or 'main')", check=_PLAIN_NAME),
+}
+
+_SEED = Setting("int", 1, "", "Random seed: the same seed gives the same realisation")
+INPUT_KINDS: dict[str, dict[str, Setting]] = {
+    "irregular": {
+        "input.hs": Setting("float", 5.0, "m", "Significant wave height of the sea"),
+        "input.tp": Setting("float", 6.67, "s", "Peak period of the JONSWAP spectrum"),
+        "input.gamma": Setting("float", 3.3, "", "JONSWAP peak enhancement (1: Pierson-Moskowitz)"),
+        "input.seed": _SEED,
+        "input.rao_table": Setting("str", None, "", "Sheave RAO file: columns frequency, "
+                                   "magnitude [m/m], optional phase (default: "
+                                   "harness.signals.research_vessel_rao)", path=True),
+        "input.rao_frequency_unit": Setting("str", "Hz", "", "Frequency unit of the RAO file",
+                                            choices=("Hz", "rad/s")),
+        "input.rao_phase_unit": Setting("str", "deg", "", "Phase unit of the RAO file",
+                                        choices=("deg", "rad")),
+    },
+    "regular": {
+        "input.amplitude": Setting("float", 1.0, "m", "Sheave heave amplitude"),
+        "input.period": Setting("float", 6.67, "s", "Wave period"),
+        "input.phase": Setting("float", 0.0, "rad", "Phase of the sine at t = 0"),
+    },
+    "record": {
+        "input.file": Setting("str", None, "", "Measured sheave record "
+                              "(harness.signals.read_record)", required=True, path=True),
+        "input.start": Setting("float", 0.0, "s", "Offset into the record where the run "
+                               "starts", check=(lambda v: v >= 0.0, "must be >= 0")),
+        "input.delimiter": Setting("str", None, "", "',' or 'whitespace' (default: from "
+                                   "the suffix)", choices=(",", "whitespace")),
+        "input.time_column": Setting("column", None, "", "Time column: index or header name"),
+        "input.column": Setting("column", None, "", "Data column: index or header name"),
+        "input.signal": Setting("str", None, "", "What the data column holds",
+                                choices=("heave", "acceleration")),
+        "input.unit": Setting("str", None, "", "Unit of the data column if the header has none"),
+        "input.time_unit": Setting("str", None, "", "Unit of the time column if the header "
+                                   "has none"),
+        "input.positive": Setting("str", "up", "", "Sign convention of the record",
+                                  choices=("up", "down")),
+        "input.gap_factor": Setting("float", 3.0, "", "Steps above this x the median step "
+                                    "are gaps (an error)"),
+        "input.min_samples": Setting("int", 16, "", "Fewest samples accepted"),
+        "input.highpass_hz": Setting("float", 0.04, "Hz", "Drift-removal corner when "
+                                     "integrating an acceleration record"),
+    },
+    "chirp": {
+        "input.amplitude": Setting("float", 0.5, "m", "Sheave heave amplitude"),
+        "input.f_start": Setting("float", 0.05, "Hz", "Frequency at t = 0"),
+        "input.f_end": Setting("float", 0.5, "Hz", "Frequency at the end of the run"),
+    },
+    "noise": {
+        "input.rms": Setting("float", 0.5, "m", "Expected sheave heave rms"),
+        "input.f_low": Setting("float", 0.05, "Hz", "Lower edge of the flat band"),
+        "input.f_high": Setting("float", 0.5, "Hz", "Upper edge of the flat band"),
+        "input.seed": _SEED,
+    },
+}
+_PATH_KEYS = {key for table in INPUT_KINDS.values() for key, s in table.items() if s.path}
+KIND = Setting("str", "irregular", "", "Ship motion: " + " | ".join(INPUT_KINDS),
+               choices=tuple(INPUT_KINDS))
+
+
+def settings_for(kind: str) -> dict[str, Setting]:
+    """Every key a scenario with input kind ``kind`` accepts, by dotted name."""
+    return {**PARAMETERS, "input.kind": KIND, **INPUT_KINDS[kind], **RUN}
+
+
+# ---------------------------------------------------------------------------------------
+# Values
+# ---------------------------------------------------------------------------------------
+
+_TYPE_NAMES = {"float": "a number", "int": "an integer", "bool": "true or false",
+               "str": "a string", "column": "a column index or name"}
+
+
+def _typed(value: object, setting: Setting) -> object:
+    """The value as the setting's type; ValueError with the problem otherwise."""
+    kind = setting.kind
+    ok = {
+        "float": isinstance(value, (int, float)) and not isinstance(value, bool),
+        "int": isinstance(value, int) and not isinstance(value, bool),
+        "bool": isinstance(value, bool),
+        "str": isinstance(value, str),
+        "column": isinstance(value, str) or (isinstance(value, int)
+                                             and not isinstance(value, bool)),
+    }[kind]
+    if not ok:
+        raise ValueError(f"must be {_TYPE_NAMES[kind]}, got {value!r}")
+    if kind == "float":
+        value = float(value)
+        if not math.isfinite(value):
+            raise ValueError(f"must be finite, got {value!r}")
+    if setting.choices and value not in setting.choices:
+        raise ValueError(f"must be one of {', '.join(map(repr, setting.choices))}, "
+                         f"got {value!r}")
+    if setting.check and not setting.check[0](value):
+        raise ValueError(f"{setting.check[1]}, got {value!r}")
+    return value
+
+
+def _from_text(text: str, setting: Setting) -> object:
+    """A command-line value typed by its setting (``true``/``false`` for booleans)."""
+    kind = setting.kind
+    if kind == "bool":
+        lowered = text.strip().lower()
+        if lowered not in ("true", "false"):
+            raise ValueError(f"must be true or false, got {text!r}")
+        return lowered == "true"
+    if kind in ("float", "int") or (kind == "column" and re.fullmatch(r"\s*\d+\s*", text)):
+        try:
+            return float(text) if kind == "float" else int(text)
+        except ValueError:
+            raise ValueError(f"must be {_TYPE_NAMES[kind]}, got {text!r}") from None
+    return text
+
+
+def _unknown(key: str, known: Iterable[str]) -> str:
+    close = difflib.get_close_matches(key, list(known), n=1)
+    return "unknown key" + (f" (did you mean {close[0]!r}?)" if close else "")
+
+
+def _not_a_key(key: str, kind: str) -> str:
+    """Why ``key`` is not accepted with input kind ``kind``."""
+    others = [name for name, table in INPUT_KINDS.items() if key in table]
+    if others:
+        return f"not a key of input kind {kind!r} (it belongs to {', '.join(others)})"
+    return _unknown(key, settings_for(kind))
+
+
+# ---------------------------------------------------------------------------------------
+# The scenario
+# ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Scenario:
+    """A checked scenario: ``values`` holds every set key by dotted name (input file
+    names as given on the command line, made absolute when read from a file); source: the TOML file (None for the built-in default).  Build with
+    :func:`load_scenario`.
+    """
+
+    values: Mapping[str, object]
+    source: Path | None = None
+
+    @property
+    def label(self) -> str:
+        """How error messages name the scenario: its file, or "default scenario"."""
+        return str(self.source) if self.source else "default scenario"
+
+    @property
+    def parameters(self) -> dict[str, object]:
+        """FMU parameter values by structured name."""
+        return {name: self.values[name] for name in PARAMETERS}
+
+    @property
+    def input(self) -> dict[str, object]:
+        """The input definition without the ``input.`` prefix, ``kind`` included."""
+        return {key[len("input."):]: value for key, value in self.values.items()
+                if key.startswith("input.")}
+
+    @property
+    def duration(self) -> float:
+        """Simulated time [s]."""
+        return self.values["run.duration"]
+
+    @property
+    def step(self) -> float:
+        """Communication step [s]."""
+        return self.values["run.step"]
+
+    @property
+    def ramp(self) -> float:
+        """Fade-in duration of the ship motion [s] (0: none)."""
+        return self.values["run.ramp"]
+
+    @property
+    def name(self) -> str:
+        """Name of the results folder."""
+        return self.values["run.name"]
+
+    @property
+    def output_folder(self) -> Path:
+        """Where the results go: ``run.output/run.name``."""
+        return Path(self.values["run.output"]) / self.name
+
+    def with_values(self, changes: Mapping[str, object], source: str = "overrides"
+                    ) -> Scenario:
+        """A new scenario with typed values changed (checked like the file's)."""
+        return _build(self.values, changes, source, self.source, None)
+
+    def nested(self) -> dict[str, object]:
+        """The values as TOML-shaped nested tables (top-level keys first)."""
+        tree: dict[str, object] = {k: v for k, v in self.values.items() if "." not in k}
+        for key, value in self.values.items():
+            if "." in key:
+                section, name = key.split(".", 1)
+                tree.setdefault(section, {})[name] = value
+        return tree
+
+    def to_toml(self, comments: bool = False) -> str:
+        """The scenario as TOML that :func:`load_scenario` reads back to the same values.
+
+        ``comments``: add each key's unit and description as a comment.
+        """
+        settings = settings_for(self.values["input.kind"])
+        lines = []
+        for section, content in self.nested().items():
+            if isinstance(content, dict):
+                lines += ["", f"[{section}]"]
+                lines += [_toml_line(f"{section}.{k}", k, v, settings, comments)
+                          for k, v in content.items()]
+            else:
+                lines.append(_toml_line(section, section, content, settings, comments))
+        return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _toml_line(key: str, name: str, value: object, settings: Mapping[str, Setting],
+               comments: bool) -> str:
+    text = ("true" if value else "false") if isinstance(value, bool) else \
+        json.dumps(value) if isinstance(value, str) else repr(value)
+    line = f"{name} = {text}"
+    if comments:
+        setting = settings[key]
+        unit = f"[{setting.unit}] " if setting.unit else ""
+        line = f"{line:<32} # {unit}{setting.description}"
+    return line
+
+
+def _build(current: Mapping[str, object], changes: Mapping[str, object], source: str,
+           origin: Path | None, locate: Callable[[str], int | None] | None) -> Scenario:
+    """Apply typed ``changes`` to ``current`` values, fill defaults, check everything."""
+    locate = locate or (lambda key: None)
+    kind = changes.get("input.kind", current.get("input.kind", KIND.default))
+    try:
+        kind = _typed(kind, KIND)
+    except ValueError as err:
+        raise ScenarioError(source, "input.kind", str(err), locate("input.kind")) from None
+    settings = settings_for(kind)
+    values = {}
+    for key, setting in settings.items():
+        if key in changes:
+            value = changes[key]
+        elif key in current and not (key.startswith("input.") and
+                                     current.get("input.kind") != kind):
+            value = current[key]
+        else:
+            value = setting.default
+        if value is None:
+            if setting.required:
+                raise ScenarioError(source, key, f"required for input kind {kind!r}")
+            continue
+        try:
+            values[key] = _typed(value, setting)
+        except ValueError as err:
+            raise ScenarioError(source, key, str(err), locate(key)) from None
+    for key in changes:
+        if key not in settings:
+            raise ScenarioError(source, key, _not_a_key(key, kind), locate(key))
+    if values["run.ramp"] >= values["run.duration"]:
+        raise ScenarioError(source, "run.ramp", f"must be shorter than run.duration = "
+                            f"{values['run.duration']:g} s, got {values['run.ramp']:g} s",
+                            locate("run.ramp"))
+    values.setdefault("run.name", origin.stem if origin else "main")
+    return Scenario(values, origin)
+
+
+def _flatten(tree: Mapping[str, object], source: str,
+             locate: Callable[[str], int | None]) -> dict[str, object]:
+    """TOML tables → dotted keys; nested deeper than one table is an error."""
+    flat = {}
+    sections = {key.split(".")[0] for key in settings_for(KIND.default) if "." in key}
+    for name, content in tree.items():
+        if isinstance(content, dict):
+            if name not in sections:
+                raise ScenarioError(source, f"[{name}]", _unknown(name, sections),
+                                    locate(f"[{name}]"))
+            for key, value in content.items():
+                if isinstance(value, dict):
+                    raise ScenarioError(source, f"{name}.{key}", "must be a value, not a "
+                                        "table", locate(f"{name}.{key}"))
+                flat[f"{name}.{key}"] = value
+        elif name in sections:
+            raise ScenarioError(source, name, "must be a table [" + name + "]",
+                                locate(name))
+        else:
+            flat[name] = content
+    return flat
+
+
+def _line_finder(text: str) -> Callable[[str], int | None]:
+    """Line number (1-based) of ``section.key = …`` or of a ``[section]`` header."""
+    lines = text.splitlines()
+
+    def locate(key: str) -> int | None:
+        header = re.fullmatch(r"\[(\w+)\]", key)
+        section, _, name = key.rpartition(".")
+        current = ""
+        for number, line in enumerate(lines, start=1):
+            match = re.match(r"\s*\[\s*([\w.]+)\s*\]", line)
+            if match:
+                current = match[1]
+                if header and current == header[1]:
+                    return number
+            elif not header and current == section and \
+                    re.match(rf"\s*{re.escape(name)}\s*=", line):
+                return number
+        return None
+
+    return locate
+
+
+def parse_override(text: str, kind: str) -> tuple[str, object]:
+    """``key=value`` from the command line → (dotted key, typed value).
+
+    The value is typed by the key's setting for input kind ``kind`` (a float key takes
+    ``975``; a boolean ``true``/``false``; a string the text as is).
+    """
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ScenarioError(f"--set {text}", None, "expected KEY=VALUE, e.g. "
+                                                   "tether.length=975")
+    setting = settings_for(kind).get(key)
+    if setting is None:
+        raise ScenarioError(f"--set {text}", key, _not_a_key(key, kind))
+    try:
+        return key, _typed(_from_text(raw, setting), setting)
+    except ValueError as err:
+        raise ScenarioError(f"--set {text}", key, str(err)) from None
+
+
+def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = (),
+                  values: Mapping[str, object] | None = None) -> Scenario:
+    """Read a scenario file (None: the default scenario, the main job) and apply changes.
+
+    ``overrides``: command-line ``key=value`` texts (:func:`parse_override`);
+    ``values``: typed values by dotted key (the Python API's form); both are applied
+    after the file, values last.  Raises :class:`ScenarioError`.
+    """
+    tree: dict[str, object] = {}
+    locate: Callable[[str], int | None] | None = None
+    source, origin = "default scenario", None
+    if path is not None:
+        origin = Path(path)
+        source = str(origin)
+        try:
+            text = origin.read_text(encoding="utf-8")
+        except OSError as err:
+            raise ScenarioError(source, None, f"cannot read: {err.strerror}") from None
+        try:
+            tree = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise ScenarioError(source, None, f"TOML syntax error: {err}",
+                                _toml_error_line(err)) from None
+        locate = _line_finder(text)
+    flat = _flatten(tree, source, locate or (lambda key: None))
+    for key in _PATH_KEYS & flat.keys():  # file names in a file: relative to its folder
+        if isinstance(flat[key], str) and origin is not None:
+            flat[key] = os.path.abspath(origin.parent / Path(flat[key]).expanduser())
+    scenario = _build({}, flat, source, origin, locate)
+    kind = scenario.values["input.kind"]
+    texts = list(overrides)
+    for text in texts:  # the kind first: the other keys are typed for it
+        if text.partition("=")[0].strip() == "input.kind":
+            kind = parse_override(text, kind)[1]
+    changes = dict(parse_override(text, kind) for text in texts)
+    if changes:
+        scenario = scenario.with_values(changes, "command line")
+    if values:
+        scenario = scenario.with_values(values)
+    return scenario
+
+
+def _toml_error_line(err: tomllib.TOMLDecodeError) -> int | None:
+    match = re.search(r"line (\d+)", str(err))
+    return int(match[1]) if match else None
