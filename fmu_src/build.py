@@ -3,7 +3,9 @@
 Each FMU bundles its slave script, the ``models`` modules it imports and the shared
 ``fmu_src/slave_support.py``, plus ``resources/requirements.txt`` (the Python packages
 a host needs; ``pythonfmu deploy`` installs them). Built with needsExecutionTool=false,
-canGetAndSetFMUstate=true and canSerializeFMUstate=true.
+canGetAndSetFMUstate=true and canSerializeFMUstate=true; the status shim
+(``fmu_src/status_shim.c``) fronts pythonfmu's library so rejected parameters and inputs
+give fmi2Error.
 """
 from __future__ import annotations
 
@@ -15,6 +17,8 @@ from importlib import metadata
 from pathlib import Path
 
 from pythonfmu import FmuBuilder
+
+from fmu_src.status_shim import install_status_shim
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -57,6 +61,7 @@ def build(name: str, dest: Path) -> Path:
                                  needsExecutionTool=False, canGetAndSetFMUstate=True, canSerializeFMUstate=True)
         finally:
             sys.path.remove(str(stage))
+        install_status_shim(out, name)
         final = dest / f"{name}.fmu"
         shutil.move(str(out), final)
     return final
