@@ -126,6 +126,10 @@ class FmuSession:
         return self
 
     def __exit__(self, *exc) -> None:
+        # pythonfmu runs the slave in this interpreter and puts the FMU's resources folder
+        # first on sys.path; take it off again so later imports do not look there.
+        resources = str(Path(self.folder) / "resources")
+        sys.path[:] = [p for p in sys.path if p != resources]
         shutil.rmtree(self.folder, ignore_errors=True)
         self.folder = None
 

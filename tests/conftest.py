@@ -8,6 +8,14 @@ from pathlib import Path
 
 import pytest
 
+# pythonfmu FMUs run in the host's interpreter and put their resources folder first on
+# sys.path (the harness tests run TetherCage.fmu in the pytest process). Importing the
+# installed packages here first keeps an FMU's bundled copies of pythonfmu, models and
+# fmu_src from shadowing them for the tests that follow.
+import fmu_src.build  # noqa: E402,F401
+import models.tether_model  # noqa: E402,F401
+import pythonfmu  # noqa: E402,F401
+
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "build" / "fmu"
 DRIVER = Path(__file__).with_name("fmu_driver.py")
