@@ -76,10 +76,6 @@ class TetherLayout:
         """Unstretched length (m)."""
         return float(self.length.sum())
 
-    def node_positions(self) -> np.ndarray:
-        """Unstretched coordinate s_j of each node below the sheave (m)."""
-        return np.concatenate([[0.0], np.cumsum(self.length)])
-
     def static_tensions(self, bottom_weight: float) -> np.ndarray:
         """Element tensions (N) of the discrete model hanging still with ``bottom_weight`` (N) on node N."""
         half = 0.5 * self.weight_per_length * self.length

@@ -286,11 +286,6 @@ class TetherCageModel:
         return {name: getattr(self, name) for name in self.OUTPUTS}
 
     @property
-    def time(self) -> float:
-        """Time since the start (s)."""
-        return float(self.host[_H_TIME])
-
-    @property
     def newton_failures(self) -> int:
         """Steps whose Newton iteration reached its limit (should stay 0)."""
         return int(self.st[K.S_NEWTON_FAIL])
