@@ -7,6 +7,7 @@
     tethersim calibrate --static L=FILE --static L=FILE --static L=FILE
                         --shallow L=FILE [--echo L=FILE] [--harmonic L=FILE]
     tethersim scenario [SCENARIO.toml] [--set ...]     # print the full scenario
+    tethersim vessel-fmu --hull cylinder --radius 5 --draft 10 --output build/fmu/Cylinder.fmu
 
 Without a scenario file the default scenario is used: the main job (ROPOS at 1730 m in
 an irregular sea, 1200 s; see harness.scenario).  Bad scenarios, records or
@@ -197,6 +198,12 @@ def parser() -> argparse.ArgumentParser:
                                "units and descriptions")
     _scenario_options(show)
     show.set_defaults(handler=_command_scenario)
+
+    from harness import vessel_fmu
+    vessel = commands.add_parser("vessel-fmu", help="build a Vessel FMU for another hull "
+                                 "(capytaine at build time)")
+    vessel_fmu.add_arguments(vessel)
+    vessel.set_defaults(handler=vessel_fmu.run)
     return main_parser
 
 
@@ -212,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"tethersim: error: {err.filename}: {err.strerror}", file=sys.stderr)
         return 2
     except ValueError as err:
-        if args.command != "calibrate":
+        if args.command not in ("calibrate", "vessel-fmu"):
             raise
         print(f"tethersim: error: {err}", file=sys.stderr)
         return 2

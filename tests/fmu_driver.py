@@ -7,7 +7,8 @@ exit after unloading the FMU is part of what is tested. This script imports noth
 the project. It prints one JSON line (the scenario's result) and writes arrays to
 ``spec["out"]`` (.npz) when asked.
 
-Scenarios: run, state, instances, bad_parameter, bad_input, libcosim.
+Scenarios: run, state, instances, bad_parameter, bad_input, libcosim (TetherCage);
+vessel, vessel_errors (Vessel).
 """
 from __future__ import annotations
 
@@ -156,7 +157,8 @@ def scenario_bad_input(spec, host):
 
 
 def scenario_libcosim(spec, host):
-    """The same input sequence through Open Simulation Platform's libcosim."""
+    """The same input sequence through Open Simulation Platform's libcosim (TetherCage's
+    variables unless ``spec`` names ``input_names`` and ``output_names``)."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
@@ -169,8 +171,10 @@ def scenario_libcosim(spec, host):
     execution.add_observer(observer)
     manipulator = CosimManipulator.create_override()
     execution.add_manipulator(manipulator)
-    vin, vout = host.vr(INPUTS[:inputs.shape[1]]), host.vr(OUTPUTS)
-    out = np.empty((inputs.shape[0], len(OUTPUTS)))
+    input_names = spec.get("input_names", INPUTS[:inputs.shape[1]])
+    output_names = spec.get("output_names", OUTPUTS)
+    vin, vout = host.vr(input_names), host.vr(output_names)
+    out = np.empty((inputs.shape[0], len(output_names)))
     for k, row in enumerate(inputs):
         manipulator.slave_real_values(index, vin, list(row))
         if not execution.step():
@@ -178,6 +182,68 @@ def scenario_libcosim(spec, host):
         out[k] = observer.last_real_values(index, vout)
     np.savez(spec["out"], outputs=out)
     return {"steps": int(inputs.shape[0])}
+
+
+VESSEL_OUTPUTS = [f"motion.{d}{s}" for d in ("surge", "sway", "heave", "roll", "pitch", "yaw")
+                  for s in ("", "_velocity")] + ["aframe.heave", "aframe.heave_velocity",
+                                                 "aframe.heave_acceleration", "wave.elevation"]
+
+
+def _vessel_steps(host, fmu, tensions, dt, t0=0.0):
+    vin, vout = host.vr(["aframe.tether_tension"]), host.vr(VESSEL_OUTPUTS)
+    out = np.empty((len(tensions), len(VESSEL_OUTPUTS)))
+    for k, tension in enumerate(tensions):
+        fmu.setReal(vin, [float(tension)])
+        fmu.doStep(t0 + k * dt, dt)
+        out[k] = fmu.getReal(vout)
+    return out
+
+
+def scenario_vessel(spec, host):
+    """Vessel: run the tension sequence (the first value also at initialisation), save the
+    outputs; then continue from a saved and from a serialised state: same numbers."""
+    tensions, dt, split = np.load(spec["inputs"]), spec["dt"], spec["split"]
+    params = {**spec.get("params", {}), "aframe.tether_tension": float(tensions[0])}
+    fmu = host.instance("a", params)
+    head = _vessel_steps(host, fmu, tensions[:split], dt)
+    state = fmu.getFMUstate()
+    blob = fmu.serializeFMUstate(state)
+    tail = _vessel_steps(host, fmu, tensions[split:], dt, split * dt)
+    fmu.setFMUstate(state)
+    again = _vessel_steps(host, fmu, tensions[split:], dt, split * dt)
+    fmu.freeFMUstate(state)
+    close(fmu)
+    other = host.instance("b", params)
+    restored = other.deSerializeFMUstate(blob)
+    other.setFMUstate(restored)
+    other.freeFMUstate(restored)
+    from_blob = _vessel_steps(host, other, tensions[split:], dt, split * dt)
+    close(other)
+    np.savez(spec["out"], outputs=np.vstack([head, tail]), names=np.array(VESSEL_OUTPUTS))
+    return {"models_file": sys.modules["models"].__file__, "unzip_dir": str(host.dir),
+            "rollback_identical": bool(np.array_equal(tail, again)),
+            "deserialised_identical": bool(np.array_equal(tail, from_blob)), "state_bytes": len(blob)}
+
+
+def scenario_vessel_errors(spec, host):
+    """Vessel: a bad parameter fails initialisation; a bad input (in a good instance)
+    fails the step; terminate and free still work."""
+    result = {}
+    try:
+        host.instance("bad", spec["params"])
+        result.update(parameter_failed=False, parameter_status=None)
+    except Exception as err:  # fmpy raises FMICallException
+        result.update(parameter_failed=True, parameter_status=_status(err))
+    fmu = host.instance("good", {})
+    _vessel_steps(host, fmu, np.zeros(3), 0.05)
+    fmu.setReal(host.vr(["aframe.tether_tension"]), [float(spec["tension"])])
+    try:
+        fmu.doStep(0.15, 0.05)
+        result.update(input_failed=False, input_status=None)
+    except Exception as err:
+        result.update(input_failed=True, input_status=_status(err))
+    close(fmu)
+    return result
 
 
 def main() -> int:

@@ -13,7 +13,12 @@ Run time (NumPy/SciPy only):
 - :mod:`.hydrodb` — the hydrodynamic database (.npz) reader
 - :mod:`.radiation` — retardation function K(t), Ogilvie's relations
 - :mod:`.radiation_ss` — stable state-space realization of K(t)
+- :mod:`.equilibrium` — static equilibrium (sinkage, heel, trim) under a load
+- :mod:`.reference_point` — moving the linear coefficients to another G
+- :mod:`.vessel_params` — the model's parameters (names, units, checks, hull defaults)
+- :mod:`.vessel_model` — the time-domain model (Cummins, RK4), what Vessel.fmu runs
 
-Build time: :mod:`.mesh_io` (mesh files; meshio for STL & co.) and
-:mod:`.hydrodb_build` (capytaine, the only module importing it).
+Build time: :mod:`.mesh_io` (mesh files; meshio for STL & co.),
+:mod:`.hydrodb_build` (capytaine, the only module importing it) and
+:mod:`.hull_build` (hull description → mesh, cached database, FMU resources).
 """

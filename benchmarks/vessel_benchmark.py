@@ -1,0 +1,108 @@
+"""Vessel speed: the default ship in JONSWAP (Hs 3 m, Tp 9 s, γ 3.3, head seas) through
+fmpy at 50 ms steps, non-linear and linear Froude-Krylov; capytaine preprocessing time
+and FMU size.
+
+Soft moorings (surge, sway 10 kN/m, yaw 3 MN·m/rad: ~100 s periods) stand for the
+ship's station keeping: freely floating, the non-linear FK's mean wave drift force
+(≈ 15–50 kN here, no surge resistance in the model) would carry the ship kilometres
+astern in 3 h. The FMU runs in a fresh process (its bundled model is what is timed), setting the tether
+tension and reading the A-frame and motion outputs every step. ``--duration`` shorter
+than 3 h is extrapolated linearly to 3 h (the cost per step does not depend on time).
+The capytaine time is the wall time of the BEM solution stored in the database
+(measured when it was built; ``--fresh`` solves it again, uncached). Goals (issue 4):
+non-linear ≥ 100×, linear ≥ 1000× real time.
+
+    .venv/bin/python benchmarks/vessel_benchmark.py [--duration 600] [--fresh]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from fmu_src.build import build  # noqa: E402
+from models.vessel.hull_build import DEFAULT_SHIP, database  # noqa: E402
+
+DT = 0.05
+THREE_HOURS = 3 * 3600.0
+
+FMU_LOOP = r"""
+import json, sys, time
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+fmu_path, duration, dt, nonlinear = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4] == "1"
+md = read_model_description(fmu_path)
+vr = {v.name: v.valueReference for v in md.modelVariables}
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu_path), modelIdentifier="Vessel", instanceName="bench")
+start = time.perf_counter()
+fmu.instantiate(); fmu.setupExperiment(startTime=0.0); fmu.enterInitializationMode()
+fmu.setInteger([vr["wave.kind"]], [2])
+fmu.setReal([vr[n] for n in ("wave.height", "wave.period", "wave.heading", "aframe.tether_tension",
+                              "mooring.surge_stiffness", "mooring.sway_stiffness", "mooring.yaw_stiffness")],
+            [3.0, 9.0, 180.0, 2.0e5, 1.0e4, 1.0e4, 3.0e6])
+fmu.setBoolean([vr["hydro.nonlinear"]], [nonlinear])
+fmu.exitInitializationMode()
+init = time.perf_counter() - start
+vin = [vr["aframe.tether_tension"]]
+vout = [vr[n] for n in ("aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration", "motion.heave",
+                        "motion.pitch", "wave.elevation", "motion.surge")]
+steps = int(round(duration / dt))
+sq, surge = 0.0, 0.0
+start = time.perf_counter()
+for k in range(steps):
+    fmu.setReal(vin, [2.0e5])
+    fmu.doStep(k * dt, dt)
+    values = fmu.getReal(vout)
+    sq += values[0] ** 2
+    surge = max(surge, abs(values[-1]))
+wall = time.perf_counter() - start
+fmu.terminate(); fmu.freeInstance()
+print(json.dumps({"init": init, "wall": wall, "steps": steps, "aframe_rms": (sq / steps) ** 0.5,
+                  "surge_max": surge}))
+"""
+
+
+def fmu_run(fmu: Path, duration: float, nonlinear: bool) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        proc = subprocess.run([sys.executable, "-c", FMU_LOOP, str(fmu), str(duration), str(DT), "1" if nonlinear else "0"],
+                              capture_output=True, text=True, check=True, cwd=tmp)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=600.0, help="simulated s per run (default 600)")
+    parser.add_argument("--fresh", action="store_true", help="solve the capytaine database again, uncached")
+    parser.add_argument("--fmu", type=Path, default=ROOT / "build" / "fmu" / "Vessel.fmu")
+    args = parser.parse_args()
+    if args.fresh:
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            db = database(DEFAULT_SHIP, Path(tmp))
+            print(f"capytaine database (fresh): {time.perf_counter() - start:.1f} s wall")
+    else:
+        db = database(DEFAULT_SHIP, ROOT / "build" / "cache")
+    print(f"capytaine BEM: {db.bem_seconds:.1f} s for {db.bem_panels} panels, {len(db.omega)} frequencies "
+          f"+ ∞, {len(db.direction)} directions")
+    fmu = args.fmu if args.fmu.exists() else build("Vessel", args.fmu.parent)
+    print(f"FMU size: {fmu.stat().st_size / 1e6:.2f} MB ({fmu})")
+    note = "" if args.duration >= THREE_HOURS else f" (from {args.duration:g} s, extrapolated to 3 h)"
+    for nonlinear in (True, False):
+        r = fmu_run(fmu, args.duration, nonlinear)
+        rtf = r["steps"] * DT / r["wall"]
+        print(f"{'non-linear' if nonlinear else 'linear    '} FK: {rtf:7.1f}x real time, "
+              f"{1e3 * r['wall'] / r['steps']:.2f} ms per step, 3 h in {THREE_HOURS / rtf / 60:.1f} min{note}; "
+              f"initialisation {r['init']:.2f} s; A-frame heave rms {r['aframe_rms']:.3f} m, "
+              f"|surge| ≤ {r['surge_max']:.2f} m")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,90 @@
+"""Vessel: FMI 2.0 co-simulation slave over models.vessel.vessel_model.VesselModel.
+
+Heave up, angles in rad, earth-fixed motions of G from its design position (the body
+frame at rest: static sinkage and trim under the tether are part of them), tether
+tension positive pulling the A-frame sheave down, SI units. The physics and its
+conventions are documented in ``models/vessel/vessel_model.py``; this file only maps
+FMI variables onto it. The hull's hydrodynamic database and its parameter defaults
+(mass, G, radii of gyration, A-frame) are the FMU's resources
+(``vessel_database.npz``, ``vessel_defaults.json``, written at build time by
+``models/vessel/hull_build.py``); at run time only NumPy and SciPy are needed. The model
+is (re)built at fmi2ExitInitializationMode from the parameters and the tether tension
+the host has set, in static equilibrium under that tension.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import fields
+from pathlib import Path
+
+from pythonfmu import Real
+from pythonfmu.default_experiment import DefaultExperiment
+
+# The pythonfmu loader finds the slave class by the literal text "class X(Fmi2Slave):",
+# hence the alias.
+from fmu_src.slave_support import ProjectSlave as Fmi2Slave
+from models.errors import ModelInputError
+from models.vessel.hydrodb import HydroDatabase
+from models.vessel.vessel_model import VesselModel
+from models.vessel.vessel_params import DATABASE_FILE, VesselParameters, hull_defaults
+
+_DOFS = (("surge", "m"), ("sway", "m"), ("heave", "m"), ("roll", "rad"), ("pitch", "rad"), ("yaw", "rad"))
+
+
+class Vessel(Fmi2Slave):
+    author = "tethersim"
+    description = ("Support ship in waves, 6 dof in the time domain (Cummins; MOTSIM-style): non-linear "
+                   "Froude-Krylov on the instantaneous wetted surface, capytaine radiation/diffraction, roll "
+                   "damping, soft moorings, tether pull at the A-frame sheave")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=600.0, step_size=0.05)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        folder = Path(self.resources)
+        self.database = HydroDatabase.load(folder / DATABASE_FILE)
+        self.values: dict = {}
+        self.register_dataclass_parameters(self.values, VesselParameters)
+        defaults = hull_defaults(folder)
+        self.values.update({f.name: getattr(defaults, f.name) for f in fields(VesselParameters)})
+        self.inputs = [0.0]
+        self.input("aframe.tether_tension", self.inputs, 0, "N",
+                   "Pull of a vertical tether hanging from the A-frame sheave (positive pulls it down)")
+        self.model = VesselModel(self.database, defaults)
+        for index, (name, unit) in enumerate(_DOFS):
+            self.output(f"motion.{name}", Real, lambda i=index: float(self.model.pose[i]), unit,
+                        f"{name.capitalize()} of G from its design position (earth axes, z up; static "
+                        "sinkage included)" if index < 3 else
+                        f"{name.capitalize()} angle (Z-Y-X Euler, about G; static heel/trim included)")
+            self.output(f"motion.{name}_velocity", Real, lambda i=index: float(self.model.velocity[i]),
+                        f"{unit}/s", f"Rate of motion.{name}")
+        self.output("aframe.heave", Real, lambda: self.model.aframe[0], "m",
+                    "Vertical displacement of the A-frame sheave from its equilibrium position (up)")
+        self.output("aframe.heave_velocity", Real, lambda: self.model.aframe[1], "m/s",
+                    "Vertical velocity of the A-frame sheave (up)")
+        self.output("aframe.heave_acceleration", Real, lambda: self.model.aframe[2], "m/s2",
+                    "Vertical acceleration of the A-frame sheave (up)")
+        self.output("wave.elevation", Real, lambda: self.model.wave_elevation, "m",
+                    "Incident-wave elevation at the vessel's mean origin (calm waterline amidships)")
+
+    def exit_initialization_mode(self):
+        tension = self.inputs[0]
+        if not math.isfinite(tension):
+            self.fail("aframe.tether_tension", f"initial tension is {tension!r}")
+        try:
+            self.model = VesselModel(self.database, VesselParameters(**self.values), tension)
+        except ModelInputError as err:
+            self.fail(err.name, err.problem)
+        return True
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        try:
+            self.model.step(step_size, self.inputs[0])
+        except ModelInputError as err:
+            self.fail(err.name, err.problem)
+        return True
+
+    def model_state(self):
+        return self.model.get_state()
+
+    def restore_model_state(self, arrays):
+        self.model.set_state(arrays)

@@ -1,0 +1,93 @@
+"""``tethersim vessel-fmu``: build a Vessel FMU for another hull.
+
+    tethersim vessel-fmu --hull cylinder --radius 5 --draft 10 --output build/fmu/Cylinder.fmu
+    tethersim vessel-fmu --mesh hull.stl --cog 0 0 1.2 --gyration 6 20 20 --aframe -30 0 5 \\
+        --output build/fmu/MyShip.fmu
+
+The hull's hydrodynamic database is solved by capytaine at build time (cached in
+build/cache, keyed by the hull settings) and bundled with its parameter defaults (mass,
+G, radii of gyration, A-frame) in the FMU's resources; the FMU's model identifier stays
+``Vessel``. Lengths in m, body frame (x forward, y port, z up, origin on the calm
+waterline amidships). Defaults of options not given (:func:`hull_spec`): the Wigley is
+the default support ship's; for the cylinder and the box, G at half draft (GM = BM > 0),
+the radii of gyration of the homogeneous solid from keel to deck, and the sheave at the
+stern (x = −radius or −length/2) on the centreline, 2 m above the deck.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from fmu_src.build import build, vessel_resources
+from models.vessel.hull_build import DEFAULT_SHIP, HullSpec
+
+_SHAPES = {"wigley": ("length", "beam", "draft", "freeboard"), "cylinder": ("radius", "draft", "freeboard"),
+           "box": ("length", "beam", "draft", "freeboard")}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``vessel-fmu`` (for harness/cli.py's sub-parser)."""
+    hull = parser.add_mutually_exclusive_group()
+    hull.add_argument("--hull", choices=sorted(_SHAPES), default="wigley", help="parametric hull (default wigley)")
+    hull.add_argument("--mesh", type=Path, help="closed hull mesh file (STL, GDF, NEMOH, … in m, body frame); "
+                                                "needs --cog, --gyration and --aframe")
+    for name in ("length", "beam", "radius", "draft", "freeboard"):
+        parser.add_argument(f"--{name}", type=float, help=f"hull {name} [m]")
+    parser.add_argument("--panel-size", type=float, default=2.0, help="largest panel edge [m] (default 2)")
+    parser.add_argument("--mass", type=float, help="vessel mass [kg] (default: ρV, floating at the design waterline)")
+    parser.add_argument("--cog", type=float, nargs=3, metavar=("X", "Y", "Z"), help="centre of gravity [m]")
+    parser.add_argument("--gyration", type=float, nargs=3, metavar=("ROLL", "PITCH", "YAW"),
+                        help="radii of gyration about G [m]")
+    parser.add_argument("--aframe", type=float, nargs=3, metavar=("X", "Y", "Z"), help="A-frame sheave [m]")
+    parser.add_argument("--omega", type=float, nargs=3, metavar=("FIRST", "LAST", "COUNT"),
+                        default=DEFAULT_SHIP.omega, help="capytaine frequencies [rad/s] (default 0.1 2.5 25)")
+    parser.add_argument("--directions", type=int, default=DEFAULT_SHIP.directions,
+                        help="wave directions over 360° (default 12)")
+    parser.add_argument("--output", type=Path, required=True, help="FMU file to write")
+
+
+def hull_spec(args: argparse.Namespace) -> HullSpec:
+    """The HullSpec the options describe (ValueError naming a missing/invalid option)."""
+    common = dict(mass=args.mass, omega=(args.omega[0], args.omega[1], int(args.omega[2])),
+                  directions=args.directions)
+    if args.mesh is not None:
+        missing = [f"--{n}" for n in ("cog", "gyration", "aframe") if getattr(args, n) is None]
+        if missing:
+            raise ValueError(f"--mesh needs {', '.join(missing)}")
+        return HullSpec("mesh", {"path": str(args.mesh)}, tuple(args.cog), tuple(args.gyration), tuple(args.aframe),
+                        **common)
+    given = {n: getattr(args, n) for n in _SHAPES[args.hull] if getattr(args, n) is not None}
+    unused = [f"--{n}" for n in ("length", "beam", "radius", "draft", "freeboard")
+              if getattr(args, n) is not None and n not in _SHAPES[args.hull]]
+    if unused:
+        raise ValueError(f"{', '.join(unused)} do not apply to --hull {args.hull}")
+    if args.hull == "wigley":
+        shape = {**DEFAULT_SHIP.shape, **given, "panel_size": args.panel_size}
+        length, beam, draft = shape["length"], shape["beam"], shape["draft"]
+        defaults = ((0.0, 0.0, 0.6), (0.35 * beam, 0.25 * length, 0.25 * length), (-length / 2, 0.0, 6.0))
+    else:
+        required = [n for n in _SHAPES[args.hull] if n != "freeboard" and n not in given]
+        if required:
+            raise ValueError(f"--hull {args.hull} needs {', '.join('--' + n for n in required)}")
+        shape = {**given, "panel_size": args.panel_size}
+        draft, freeboard = shape["draft"], shape.get("freeboard", 2.0)
+        half = (shape["radius"],) * 2 if args.hull == "cylinder" else (shape["length"] / 2, shape["beam"] / 2)
+        height2 = (draft + freeboard) ** 2 / 12
+        across = [h ** 2 / (4 if args.hull == "cylinder" else 3) for h in half]
+        defaults = ((0.0, 0.0, -draft / 2),
+                    (math.sqrt(across[1] + height2), math.sqrt(across[0] + height2), math.sqrt(sum(across))),
+                    (-half[0], 0.0, freeboard + 2.0))
+    cog, gyration, aframe = (tuple(v) if v is not None else d
+                             for v, d in zip((args.cog, args.gyration, args.aframe), defaults))
+    return HullSpec(args.hull, shape, cog, gyration, aframe, **common)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Build the FMU the options describe; print its path."""
+    spec = hull_spec(args)
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    path = build("Vessel", args.output.parent, resources=lambda stage, cache: vessel_resources(stage, cache, spec),
+                 filename=args.output.name)
+    print(f"built {path}")
+    return 0

@@ -1,0 +1,319 @@
+"""Time-domain seakeeping model of the vessel (Cummins' equation, MOTSIM-style).
+
+Rigid body, 6 dof, state x = pose (translation of G, Z-Y-X Euler angles about G;
+:mod:`models.vessel.kinematics`), velocity ẋ and the radiation states z:
+
+    (M + A∞) ẍ = F_hs+FK(x, t) + F_D(t) − C_r z + F_roll(ẋ) + F_moor(x) + F_tether(x) − m g e_z
+    ż = A_r z + B_r ẋ                      (C_r z ≈ ∫₀ᵗ K(t−τ) ẋ(τ) dτ)
+
+Earth axes, forces about G, SI units, z up. A∞ stays on the left (no lagged
+acceleration on the right). The rotational kinematics are linearised: the angular
+velocity is taken as the Euler-angle rates and the rigid-body inertia as fixed in
+earth axes, consistent with the linear radiation, diffraction and restoring data (the
+non-linearity kept is the one that matters for seakeeping: the pressure on the
+instantaneous wetted surface).
+
+Terms (all from one :class:`~models.vessel.hydrodb.HydroDatabase`, moved to the
+vessel's G by :mod:`models.vessel.reference_point`):
+
+* F_hs+FK — ``hydro.nonlinear`` true: the Wheeler-stretched incident pressure on the
+  instantaneous wetted surface (:class:`NonlinearFroudeKrylov`); false: buoyancy at
+  rest − C·x + linear FK (the database's X_FK). F_D: the diffraction (scattering)
+  coefficients X_D only, in both cases — the FK part is never counted twice.
+* radiation — the stable ERA state-space fit (:mod:`models.vessel.radiation_ss`, ≤ 36
+  states from 40 s of kernel sampled every 0.25 s) of K(t) = (2/π)∫B(ω)cos ωt dω
+  (:mod:`models.vessel.radiation`): a fixed number of ODE states instead of a 40 s
+  velocity history, integrated with the rigid body (same RK4 stages).
+* waves — :class:`WaveField` of the ``wave.*`` parameters; the same field drives the
+  non-linear FK pressure, the linear FK and the diffraction. Every wave component must
+  lie within the database's frequencies (else ParameterError naming ``wave.period``;
+  JONSWAP spans 0.5–3 ω_p).
+* F_roll = −b₁ṗ − b₂|ṗ|ṗ (roll moment, from decay-test coefficients).
+* F_moor = −(k_x x, k_y y, 0, 0, 0, k_ψ ψ): soft horizontal springs about the start.
+* F_tether: a vertical pull −T e_z at the A-frame sheave (T > 0 pulls it down), with
+  its moment (R·r_A) × F about G; T is held over each communication step.
+
+Integrator: classical fixed-step RK4 with internal steps h ≤ ``solver.max_step``
+(communication steps are split into equal sub-steps). Why: it is self-starting (no
+derivative history, so the FMU state is just (t, x, ẋ, z) and the communication step
+may change at will, which the Adams-Bashforth-Moulton scheme MOTSIM used would not
+allow without a restart), 4th order, and its stability region (|λh| ≲ 2.8) covers the
+linear system's eigenvalues with a wide margin (default ship: |λ| ≤ 5.6 rad/s, radiation
+states included, so |λh| ≤ 0.3 at h = 50 ms).
+
+Non-linear FK cost: the pressure integration is ~100× dearer than the rest, so it is
+split as F_NL = F_lin + ΔF with the linear part F_lin (buoyancy at rest − C x + linear
+FK) evaluated at every RK stage and the correction ΔF = F_NL − F_lin evaluated once per
+sub-step, at its start (and reused for the end-of-step acceleration output). ΔF is
+second order in the motions and the wave steepness and varies at wave frequencies, so
+holding it over h = 50 ms (≤ 1/120 of a 6 s period) costs little accuracy, while the
+stiff linear part keeps RK4's accuracy and stability.
+
+The model starts in static equilibrium (:func:`static_equilibrium`) under the tether
+tension given at construction, with its own hydrostatics (non-linear or linear), plus
+the ``initial.*`` offsets; the A-frame outputs are measured from that equilibrium.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from models.errors import InputError, ParameterError
+
+from .equilibrium import static_equilibrium
+from .froude_krylov import LinearFroudeKrylov, NonlinearFroudeKrylov
+from .hydrodb import HydroDatabase
+from .hydrostatics import hydrostatics
+from .kinematics import rotation_matrix
+from .radiation import retardation_function
+from .radiation_ss import fit_state_space
+from .reference_point import motion_transform, shift_force, shift_matrix
+from .vessel_params import VesselParameters
+from .waves import WaveField
+
+MEMORY = 40.0          # s, length of K(t) fitted (the kernels have decayed by then)
+KERNEL_STEP = 0.05     # s, K(t) grid
+FIT_STEP = 0.25        # s, ERA sample interval
+FIT_ORDER = 36         # radiation states at most
+
+
+def wave_field(params: VesselParameters, g: float) -> WaveField:
+    """The incident waves of ``params`` (heading in deg → direction β in rad)."""
+    beta = math.radians(params.wave_heading)
+    if params.wave_kind == 0:
+        return WaveField.calm(g)
+    if params.wave_kind == 1:
+        return WaveField.regular(params.wave_height, params.wave_period, beta, g=g)
+    return WaveField.jonswap(params.wave_height, params.wave_period, params.wave_gamma, beta,
+                             int(params.wave_seed), n_components=int(params.wave_components), g=g)
+
+
+class LinearHydrodynamics:
+    """The database's linear coefficients about the vessel's G, with its mass and springs.
+
+    ``mass_matrix`` (6, 6) rigid-body M (kg, kg·m²); ``stiffness`` C + moorings (6, 6);
+    ``added_mass_inf`` A∞; ``added_mass(ω)``, ``damping(ω)`` (B + linear roll damping),
+    ``excitation(ω, β)`` (FK + diffraction per unit amplitude) linearly interpolated in ω.
+    """
+
+    def __init__(self, db: HydroDatabase, params: VesselParameters):
+        self.db = db
+        self.cog = np.array([params.cog_x, params.cog_y, params.cog_z])
+        self.transform = motion_transform(db.cog, self.cog)
+        self.hydrostatics = hydrostatics(db.hull(), self.cog, rho=db.rho, g=db.g)
+        m = params.mass
+        radii = np.array([params.gyration_roll, params.gyration_pitch, params.gyration_yaw])
+        self.mass_matrix = np.diag(np.concatenate([[m, m, m], m * radii ** 2]))
+        self.added_mass_inf = shift_matrix(db.added_mass_inf, self.transform)
+        self.stiffness = self.hydrostatics.restoring_matrix() + np.diag(
+            [params.surge_stiffness, params.sway_stiffness, 0.0, 0.0, 0.0, params.yaw_stiffness])
+        self.roll_linear = params.roll_linear
+
+    def _interp(self, table: np.ndarray, omega: float) -> np.ndarray:
+        w = self.db.omega
+        if not w[0] <= omega <= w[-1]:
+            raise ValueError(f"ω = {omega:g} rad/s lies outside the database range [{w[0]:g}, {w[-1]:g}]")
+        flat = table.reshape(len(w), -1)
+        return np.array([np.interp(omega, w, col) for col in flat.T]).reshape(table.shape[1:])
+
+    def added_mass(self, omega: float) -> np.ndarray:
+        return shift_matrix(self._interp(self.db.added_mass, omega), self.transform)
+
+    def damping(self, omega: float) -> np.ndarray:
+        b = shift_matrix(self._interp(self.db.radiation_damping, omega), self.transform)
+        b[3, 3] += self.roll_linear
+        return b
+
+    def froude_krylov(self, omega, direction: float) -> np.ndarray:
+        """(len(omega), 6) complex X_FK per unit wave amplitude about G."""
+        return shift_force(self.db.froude_krylov(omega, direction), self.transform)
+
+    def excitation(self, omega, direction: float) -> np.ndarray:
+        """(len(omega), 6) complex X_FK + X_D per unit wave amplitude about G."""
+        return self.froude_krylov(omega, direction) + shift_force(self.db.diffraction(omega, direction),
+                                                                  self.transform)
+
+    def radiation_state_space(self):
+        """Stable state-space fit of K(t) about G (:mod:`models.vessel.radiation_ss`)."""
+        t = np.arange(0.0, MEMORY, KERNEL_STEP)
+        kernel = retardation_function(self.db.omega, self.db.radiation_damping, t)
+        ss = fit_state_space(t, kernel, order=FIT_ORDER, dt=FIT_STEP)
+        return ss.A, ss.B @ self.transform, self.transform.T @ ss.C
+
+
+class VesselModel:
+    """The vessel in the time domain (module doc). ``tension`` (N): the tether pull at
+    the start, for the initial equilibrium. Raises ParameterError naming the parameter."""
+
+    def __init__(self, db: HydroDatabase, params: VesselParameters | None = None, tension: float = 0.0):
+        params = VesselParameters() if params is None else params
+        params.validate()
+        self.params = params
+        self.linear = lin = LinearHydrodynamics(db, params)
+        self.cog = lin.cog
+        self.waves = wave_field(params, db.g)
+        self._x_fk, self._x_all = self._wave_coefficients(lin, self.waves)
+        self._phase = self.waves.phase
+        fk_rest = LinearFroudeKrylov(lin.hydrostatics, lin.froude_krylov)
+        self._buoyancy = fk_rest.rest
+        self._rest = fk_rest.rest + np.array([0.0, 0.0, -params.mass * db.g, 0.0, 0.0, 0.0])
+        self._c_hs = lin.hydrostatics.restoring_matrix()
+        self._inv_mass = np.linalg.inv(lin.mass_matrix + lin.added_mass_inf)
+        self._system = self._linear_system(*lin.radiation_state_space())
+        self._wave_memo = (math.nan, np.zeros(6))
+        self._arm = np.array([params.aframe_x, params.aframe_y, params.aframe_z]) - self.cog
+        self.nonlinear = NonlinearFroudeKrylov(db.hull(), self.cog, db.rho, db.g) if params.nonlinear else None
+        tension = self._check_tension(tension, 0.0)
+        statics = self.nonlinear if params.nonlinear else fk_rest
+        try:
+            rest_pose = static_equilibrium(statics, params.mass, lambda pose: self.tether_force(pose, tension),
+                                           g=db.g)
+        except ValueError as err:
+            raise ParameterError("mass", f"the vessel cannot float: {err}") from None
+        self.equilibrium = rest_pose
+        self.aframe_mean = self._aframe_position(rest_pose)
+        pose = rest_pose + np.array([0, 0, params.initial_heave, params.initial_roll, params.initial_pitch, 0])
+        self.time = 0.0
+        self.state = np.concatenate([pose, np.zeros(len(self._system) - 6)])
+        self._correction = self._nonlinear_correction(0.0, pose)
+        self._finish_step(tension)
+
+    @staticmethod
+    def _wave_coefficients(lin: LinearHydrodynamics, waves: WaveField) -> tuple[np.ndarray, np.ndarray]:
+        """X_FK and X_FK + X_D (n_components, 6) of the wave components, or ParameterError."""
+        w = lin.db.omega
+        if waves.omega.size and (waves.omega.min() < w[0] or waves.omega.max() > w[-1]):
+            raise ParameterError("wave.period", f"the waves span {waves.omega.min():.3g}–{waves.omega.max():.3g} "
+                                                f"rad/s, the hydrodynamic database {w[0]:.3g}–{w[-1]:.3g} rad/s "
+                                                f"(periods {2 * np.pi / w[-1]:.3g}–{2 * np.pi / w[0]:.3g} s)")
+        try:
+            return lin.froude_krylov(waves.omega, waves.direction), lin.excitation(waves.omega, waves.direction)
+        except ValueError as err:      # a direction the database does not cover
+            raise ParameterError("wave.heading", str(err)) from None
+
+    # ------------------------------------------------------------------ forces
+    def tether_force(self, pose: np.ndarray, tension: float) -> np.ndarray:
+        """(6,) vertical pull −T e_z at the sheave and its moment about G (N, N·m)."""
+        cr, sr, cp, sp = math.cos(pose[3]), math.sin(pose[3]), math.cos(pose[4]), math.sin(pose[4])
+        cy, sy = math.cos(pose[5]), math.sin(pose[5])
+        ax, ay, az = self._arm                  # x, y of R·r_A (R: kinematics.rotation_matrix)
+        rx = cy * cp * ax + (cy * sp * sr - sy * cr) * ay + (cy * sp * cr + sy * sr) * az
+        ry = sy * cp * ax + (sy * sp * sr + cy * cr) * ay + (sy * sp * cr - cy * sr) * az
+        return np.array([0.0, 0.0, -tension, -ry * tension, rx * tension, 0.0])
+
+    def _linear_system(self, ra: np.ndarray, rb: np.ndarray, rc: np.ndarray) -> np.ndarray:
+        """S with ẏ = S·y + (0, (M+A∞)⁻¹ f, 0) for y = (x, ẋ, z): springs (hydrostatic +
+        moorings), radiation states and linear roll damping; f is the rest."""
+        n = len(ra)
+        s = np.zeros((12 + n, 12 + n))
+        s[:6, 6:12] = np.eye(6)
+        s[6:12, :6] = -self._inv_mass @ self.linear.stiffness
+        s[6:12, 9] -= self._inv_mass[:, 3] * self.params.roll_linear
+        s[6:12, 12:] = -self._inv_mass @ rc
+        s[12:, 6:12] = rb
+        s[12:, 12:] = ra
+        return s
+
+    def _wave_force(self, table: np.ndarray, t: float) -> np.ndarray:
+        if not len(table):
+            return np.zeros(6)
+        phasor = self.waves.amplitude * np.exp(1j * (self._phase - self.waves.omega * t))
+        return (phasor @ table).real
+
+    def _excitation(self, t: float) -> np.ndarray:
+        """FK + diffraction of the linear part at t, remembered for the next call at the
+        same t (RK4 calls twice at t + h/2, and at t + h for the step's end and the next)."""
+        if t != self._wave_memo[0]:
+            self._wave_memo = (t, self._wave_force(self._x_all, t))
+        return self._wave_memo[1]
+
+    def _nonlinear_correction(self, t: float, pose: np.ndarray) -> np.ndarray:
+        """ΔF = F_NL − (buoyancy at rest − C_hs x + linear FK) at (t, pose); 0 when linear."""
+        if self.nonlinear is None:
+            return np.zeros(6)
+        linear = self._buoyancy - self._c_hs @ pose + self._wave_force(self._x_fk, t)
+        return self.nonlinear.force(pose, t, self.waves) - linear
+
+    def _rates(self, t: float, y: np.ndarray, tension: float, correction: np.ndarray) -> np.ndarray:
+        f = self._rest + self._excitation(t) + correction + self.tether_force(y[:6], tension)
+        f[3] -= self.params.roll_quadratic * abs(y[9]) * y[9]
+        rates = self._system @ y
+        rates[6:12] += self._inv_mass @ f
+        return rates
+
+    # -------------------------------------------------------------------- step
+    @staticmethod
+    def _check_tension(tension: float, t: float) -> float:
+        if not math.isfinite(tension):
+            raise InputError("aframe.tether_tension", f"input is {tension!r} at t = {t:g} s; the step was not taken")
+        return float(tension)
+
+    def step(self, dt: float, tension: float) -> None:
+        """Advance by ``dt`` (s) with the tether tension ``tension`` (N) held."""
+        tension = self._check_tension(tension, self.time)
+        if not (math.isfinite(dt) and dt > 0):
+            raise InputError("step_size", f"must be a finite number > 0, got {dt!r}")
+        n = max(1, math.ceil(dt / self.params.max_step - 1e-9))
+        h = dt / n
+        t0, y, corr = self.time, self.state, self._correction
+        for k in range(n):
+            t = t0 + k * h
+            k1 = self._rates(t, y, tension, corr)
+            k2 = self._rates(t + h / 2, y + h / 2 * k1, tension, corr)
+            k3 = self._rates(t + h / 2, y + h / 2 * k2, tension, corr)
+            k4 = self._rates(t + h, y + h * k3, tension, corr)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            corr = self._nonlinear_correction(t + h, y[:6])
+        self.time, self.state, self._correction = t0 + dt, y, corr
+        self._finish_step(tension)
+
+    def _finish_step(self, tension: float) -> None:
+        """Acceleration and A-frame outputs at the end of a step."""
+        self.acceleration = self._rates(self.time, self.state, tension, self._correction)[6:12]
+        rx, ry, rz = rotation_matrix(*self.pose[3:]) @ self._arm
+        wx, wy, wz = self.velocity[3:]
+        a = self.acceleration
+        ux, uy = wy * rz - wz * ry, wz * rx - wx * rz          # ω × r (x, y)
+        self.aframe = (float(self.cog[2] + self.pose[2] + rz - self.aframe_mean[2]),
+                       float(self.velocity[2] + wx * ry - wy * rx),
+                       float(a[2] + a[3] * ry - a[4] * rx + wx * uy - wy * ux))
+
+    # ----------------------------------------------------------------- outputs
+    @property
+    def pose(self) -> np.ndarray:
+        """(6,) surge, sway, heave of G (m) and roll, pitch, yaw (rad), earth axes."""
+        return self.state[:6]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """(6,) time derivative of the pose (m/s, rad/s)."""
+        return self.state[6:12]
+
+    def _aframe_position(self, pose: np.ndarray) -> np.ndarray:
+        return self.cog + pose[:3] + rotation_matrix(*pose[3:]) @ self._arm
+
+    aframe: tuple[float, float, float]
+    """Vertical displacement of the sheave from its equilibrium (m, up), its velocity
+    (m/s) and acceleration (m/s²), with ω ≈ the Euler-angle rates (set every step)."""
+
+    @property
+    def wave_elevation(self) -> float:
+        """Incident-wave elevation ζ at the earth origin (the vessel's mean origin), m."""
+        return float(self.waves.elevation(0.0, 0.0, self.time))
+
+    # ------------------------------------------------------------------- state
+    def get_state(self) -> dict[str, np.ndarray]:
+        """Everything the model evolves, as arrays (bit-for-bit restorable)."""
+        return {"time": np.array([self.time]), "state": self.state.copy(),
+                "correction": self._correction.copy(), "acceleration": self.acceleration.copy(),
+                "aframe": np.array(self.aframe)}
+
+    def set_state(self, arrays: dict[str, np.ndarray]) -> None:
+        if arrays["state"].shape != self.state.shape:
+            raise ValueError(f"state of {arrays['state'].shape} does not fit this model's {self.state.shape}")
+        self.time = float(arrays["time"][0])
+        self.state = np.array(arrays["state"], float)
+        self._correction = np.array(arrays["correction"], float)
+        self.acceleration = np.array(arrays["acceleration"], float)
+        self.aframe = tuple(float(v) for v in arrays["aframe"])

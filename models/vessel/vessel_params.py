@@ -1,0 +1,106 @@
+"""Parameters of the vessel time-domain model, with structured names, units and checks.
+
+Defaults: the ROPOS support ship (a Wigley hull L = 69 m, B = 14.5 m, T = 4.9 m,
+≈ 2 230 t), freely floating (no mooring stiffness), A-frame sheave on the centreline at
+the stern, 6 m above the waterline, calm water. Every field carries its structured name
+(``cog.z`` …), SI unit and description as dataclass metadata; Vessel.fmu exposes exactly
+these and every error message uses the name. Body frame: x forward, y port, z up, origin
+on the calm waterline amidships (:mod:`models.vessel.kinematics`).
+
+Hull-specific defaults (mass, G, radii of gyration, A-frame) of another hull are set by
+``dataclasses.replace`` from the values stored with its database
+(:mod:`models.vessel.hull_build`).
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+
+from models.errors import ParameterError
+
+DATABASE_FILE = "vessel_database.npz"   # resources of Vessel.fmu (models.vessel.hull_build)
+DEFAULTS_FILE = "vessel_defaults.json"
+
+
+def _p(name: str, unit: str, description: str, default, **limits):
+    return field(default=default, metadata=dict(name=name, unit=unit, description=description, **limits))
+
+
+@dataclass
+class VesselParameters:
+    """All parameters of the vessel model (SI units; angles in rad unless the unit says deg)."""
+
+    mass: float = _p("mass", "kg", "Vessel mass (its weight acts at G)", 2.233e6, positive=True)
+    cog_x: float = _p("cog.x", "m", "Centre of gravity G, body frame x (forward)", 0.0)
+    cog_y: float = _p("cog.y", "m", "Centre of gravity G, body frame y (port)", 0.0)
+    cog_z: float = _p("cog.z", "m", "Centre of gravity G, body frame z (up from the calm waterline)", 0.6)
+    gyration_roll: float = _p("gyration.roll", "m", "Radius of gyration about the x axis through G", 5.1,
+                              positive=True)
+    gyration_pitch: float = _p("gyration.pitch", "m", "Radius of gyration about the y axis through G", 17.25,
+                               positive=True)
+    gyration_yaw: float = _p("gyration.yaw", "m", "Radius of gyration about the z axis through G", 17.25,
+                             positive=True)
+    aframe_x: float = _p("aframe.x", "m", "A-frame sheave, body frame x (forward)", -34.5)
+    aframe_y: float = _p("aframe.y", "m", "A-frame sheave, body frame y (port)", 0.0)
+    aframe_z: float = _p("aframe.z", "m", "A-frame sheave, body frame z (up from the calm waterline)", 6.0)
+    wave_kind: int = _p("wave.kind", "", "Incident waves: 0 none, 1 regular, 2 long-crested JONSWAP", 0,
+                        minimum=0, maximum=2)
+    wave_height: float = _p("wave.height", "m", "Regular: crest-to-trough height H; JONSWAP: Hs", 1.0,
+                            minimum=0.0)
+    wave_period: float = _p("wave.period", "s", "Regular: period T; JONSWAP: peak period Tp", 9.0,
+                            positive=True)
+    wave_gamma: float = _p("wave.gamma", "", "JONSWAP peak enhancement factor", 3.3, minimum=1.0)
+    wave_heading: float = _p("wave.heading", "deg",
+                             "Direction the waves travel to, from +x towards +y (180: head seas)", 180.0)
+    wave_seed: int = _p("wave.seed", "", "Seed of the JONSWAP random phases", 1, minimum=0)
+    wave_components: int = _p("wave.components", "", "Number of JONSWAP components", 100, minimum=4,
+                              maximum=2000)
+    nonlinear: bool = _p("hydro.nonlinear", "",
+                         "true: Froude-Krylov + hydrostatics on the instantaneous wetted surface; "
+                         "false: linear restoring + linear Froude-Krylov", True)
+    roll_linear: float = _p("damping.roll_linear", "N.m.s/rad", "Linear roll damping b1 (moment -b1*p)",
+                            0.0, minimum=0.0)
+    roll_quadratic: float = _p("damping.roll_quadratic", "kg.m2",
+                               "Quadratic roll damping b2, N.m.s2/rad2 (moment -b2*|p|*p)", 0.0, minimum=0.0)
+    surge_stiffness: float = _p("mooring.surge_stiffness", "N/m", "Horizontal mooring spring in surge", 0.0,
+                                minimum=0.0)
+    sway_stiffness: float = _p("mooring.sway_stiffness", "N/m", "Horizontal mooring spring in sway", 0.0,
+                               minimum=0.0)
+    yaw_stiffness: float = _p("mooring.yaw_stiffness", "N.m/rad", "Mooring stiffness in yaw", 0.0,
+                              minimum=0.0)
+    initial_heave: float = _p("initial.heave", "m", "Heave offset from equilibrium at t = 0 (decay tests)", 0.0)
+    initial_roll: float = _p("initial.roll", "rad", "Roll offset from equilibrium at t = 0", 0.0)
+    initial_pitch: float = _p("initial.pitch", "rad", "Pitch offset from equilibrium at t = 0", 0.0)
+    max_step: float = _p("solver.max_step", "s",
+                         "Largest internal RK4 step; communication steps are divided to fit", 0.05,
+                         positive=True)
+
+    def validate(self) -> None:
+        """Raise ``ParameterError`` naming the first parameter that cannot be used."""
+        for f in fields(self):
+            value, meta = getattr(self, f.name), f.metadata
+            name = meta["name"]
+            if f.type in ("bool", bool):
+                if not isinstance(value, bool):
+                    raise ParameterError(name, f"must be true or false, got {value!r}")
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ParameterError(name, f"must be a finite number, got {value!r}")
+            if f.type in ("int", int) and int(value) != value:
+                raise ParameterError(name, f"must be an integer, got {value!r}")
+            if meta.get("positive") and not value > 0.0:
+                raise ParameterError(name, f"must be > 0, got {value!r}")
+            if value < meta.get("minimum", -math.inf) or value > meta.get("maximum", math.inf):
+                raise ParameterError(name, f"must lie in [{meta.get('minimum', -math.inf):g}, "
+                                           f"{meta.get('maximum', math.inf):g}], got {value!r}")
+        if self.wave_kind != 0 and not self.wave_height > 0.0:
+            raise ParameterError("wave.height", f"must be > 0 with waves (wave.kind = {self.wave_kind}), "
+                                                f"got {self.wave_height!r}")
+
+
+def hull_defaults(folder) -> VesselParameters:
+    """VesselParameters with the hull-specific defaults stored in ``folder/DEFAULTS_FILE``."""
+    values = json.loads((Path(folder) / DEFAULTS_FILE).read_text())["parameters"]
+    return replace(VesselParameters(), **values)
