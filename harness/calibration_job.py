@@ -19,6 +19,10 @@ the A-frame), ``cage.heave_acceleration`` [m/s²] and ``cage.heave_velocity`` [m
 3. c from a deep record with a snap load, by echo spacing: the largest jerk of the
    (low-passed) top tension and the echoes after it, every round trip 2L/c
    (:func:`wave_speed_by_echoes`, :func:`harness.calibration.wave_speed_from_echoes`).
+   Each round trip includes one reflection at the cage, a mass on the tether, which is
+   frequency dependent (:func:`cage_reflection`); the echo times are therefore matched
+   against the first echo passed through that reflection, not taken at the peaks of
+   the jerk (which come early by the reflection's phase advance, +0.5 % in c).
 4. c from the natural frequencies in the cage-acceleration spectrum of a deep record
    (peaks of at least a decade in ``HARMONIC_BAND``), by harmonic spacing
    (:func:`wave_speed_by_harmonics`, :func:`harness.calibration.wave_speed_from_harmonics`).
@@ -32,9 +36,8 @@ the A-frame), ``cage.heave_acceleration`` [m/s²] and ``cage.heave_velocity`` [m
 The coefficients taken as known (m, D, C_DT, ρ_w) come from the scenario's parameters.
 
 Intervals are 95 % and assume independent residuals (see :mod:`harness.calibration`):
-they are statistical only.  Picking echo times from an evolving wave front carries a
-systematic error of about ±0.5 % (it depends on the low-pass; in the lumped-mass model
-also on the number of elements), which a few well-aligned echoes do not show.
+they are statistical only, except c (and EA) by echo spacing, whose interval also
+holds the systematic uncertainty of the cage-reflection model (:func:`wave_speed_by_echoes`).
 """
 
 from __future__ import annotations
@@ -45,7 +48,7 @@ from pathlib import Path
 from typing import Mapping
 
 import numpy as np
-from scipy import signal
+from scipy import optimize, signal
 
 from harness import analysis, calibration
 from harness.calibration import CageCoefficients, Estimate, StaticWeights
@@ -60,6 +63,9 @@ ECHO_COUNT = 5  # echoes sought after the largest jerk
 ECHO_SEARCH = 0.15  # half-width of each echo's search window, in round trips
 ECHO_TOLERANCE = 0.05  # largest offset of an echo from its prediction, in round trips
 ECHO_LOWPASS_HZ = 5.0  # corner of the zero-phase low-pass applied before picking echoes
+ECHO_WINDOW = 0.25  # half-width of the window matched around each echo, in round trips
+ECHO_MASS_RANGE = (0.25, 4.0)  # effective cage masses tried, as multiples of M_CG
+ECHO_MIN_CORRELATION = 0.9  # an echo matching its predicted shape less well ends the train
 HARMONIC_BAND = (0.9, 5.0)  # Hz: above the 5th wave harmonic, up to mode ~4 at 1730 m
 MODE_SEARCH = 0.3  # largest distance of a peak from its predicted mode, in mode spacings
 SPECTRUM_SEGMENT = 100.0  # s, Welch segment of the harmonic record (0.01 Hz bins)
@@ -192,17 +198,122 @@ def _largest_in(time: np.ndarray, record: np.ndarray, centre: float, half_width:
     return float(found[0]) if len(found) else None
 
 
-def wave_speed_by_echoes(record: Record, wave_speed_guess: float
-                         ) -> tuple[Estimate, np.ndarray]:
-    """c from the echo spacing after the largest jerk of the top tension (step 3).
+def cage_reflection(frequency: np.ndarray, cage_mass: float, impedance: float
+                    ) -> np.ndarray:
+    """Reflection coefficient of a tension wave at the cage, a mass M [kg] at the end of a
+    tether of impedance Z = m·c [N·s/m], at ``frequency`` [Hz] (time factor e^{iωt}):
 
-    The tension is first low-passed (``_smoothed``: load-cell noise and the ringing of
-    the tether's high modes otherwise make jerks of their own); echo k is the largest
-    jerk within ±``ECHO_SEARCH`` round trips of t_0 + k·Δt, Δt the spacing so far
-    (starting from the guess), for k = 1 … ``ECHO_COUNT``.  The train ends at the
-    first echo (after the first) more than ``ECHO_TOLERANCE`` round trips from its
-    predicted time: later jerks then belong to something else (a second slack event,
-    a side lobe).  Returns the estimate and the echo times used [s].
+        R(ω) = (iωM − Z)/(iωM + Z),   |R| = 1,   arg R = 2·arctan(Z/(ωM)).
+
+    (At the ship, a held end, tension reflects with R = +1.)  Well above Z/M (0.24 Hz
+    for the ROPOS cage at 1730 m) R → 1 with a small phase *lead* 2Z/(ωM): the
+    carrier of a reflected jerk — and so the peak of |dT/dt| — arrives early by the
+    phase delay 2Z/(ω²M) (4.8 ms at 4 Hz), while its envelope is late by the group
+    delay 2(M/Z)/(1 + (ωM/Z)²), the same to first order.
+    """
+    omega_mass = 2.0j * math.pi * np.asarray(frequency, dtype=float) * cage_mass
+    return (omega_mass - impedance) / (omega_mass + impedance)
+
+
+def _window(length: int) -> np.ndarray:
+    return signal.windows.tukey(length, 0.5)
+
+
+def _matched_echoes(time: np.ndarray, rate: np.ndarray, first: float, count: int,
+                    length: float, speed: float, cage_mass: float, mass_per_length: float,
+                    stop: bool = False) -> tuple[np.ndarray, float, float]:
+    """Echo times matched to the reflected first echo, for one cage mass.
+
+    The window of the jerk record ``rate`` (dT/dt of the low-passed top tension) of
+    half-width ``ECHO_WINDOW`` round trips around the first echo, passed k times
+    through :func:`cage_reflection` (Z = m·c), is the predicted shape of echo k; its
+    time is the lag of the largest normalised correlation with the record within
+    ±``ECHO_TOLERANCE`` round trips of t_0 + k·2L/c (refined by a parabola).  c is
+    iterated from ``speed`` (Z and the predictions depend on it).  ``stop``: end the
+    train at the first echo after the first whose correlation is below
+    ``ECHO_MIN_CORRELATION`` or whose lag is at the edge of the search.  Returns the
+    times (the first included), the resulting c and the mean correlation of the echoes.
+    """
+    step = float(time[1] - time[0])
+    for _ in range(4):
+        trip = 2.0 * length / speed
+        half = max(2, int(round(ECHO_WINDOW * trip / step)))
+        taper = _window(2 * half + 1)
+        begin = int(round((first - time[0]) / step)) - half
+        if begin < 0:
+            raise ValueError("the first echo is too near the start of the record")
+        reference = rate[begin: begin + 2 * half + 1] * taper
+        size = 1 << int(math.ceil(math.log2(8 * (2 * half + 1) + count * trip / step)))
+        spectrum = np.fft.rfft(reference, size)
+        reflection = cage_reflection(np.fft.rfftfreq(size, step), cage_mass,
+                                     mass_per_length * speed)
+        search = max(1, int(math.ceil(ECHO_TOLERANCE * trip / step)))
+        times, scores = [first], []
+        for k in range(1, count + 1):
+            shape = np.fft.irfft(spectrum * reflection**k, size)[: 2 * half + 1] * taper
+            centre = begin + int(round(k * trip / step))
+            lags = np.arange(-search - 1, search + 2)
+            if centre + lags[0] < 0 or centre + lags[-1] + 2 * half + 1 > len(rate):
+                break
+            correlation = np.array([
+                _normalised_dot(rate[centre + lag: centre + lag + 2 * half + 1] * taper,
+                                shape) for lag in lags])
+            best = 1 + int(np.argmax(correlation[1:-1]))
+            a, b, c = correlation[best - 1: best + 2]
+            if stop and k > 1 and (b < ECHO_MIN_CORRELATION or best in (1, len(lags) - 2)):
+                break  # no longer the reflected echo: the train ends
+            offset = 0.5 * (a - c) / (a - 2.0 * b + c) if a - 2.0 * b + c < 0.0 else 0.0
+            times.append(first + (centre + lags[best] + offset - begin) * step)
+            scores.append(float(b))
+        times = np.array(times)
+        if len(times) < 3:
+            raise ValueError(f"fewer than 3 echoes could be matched (got {len(times)})")
+        speed = calibration.wave_speed_from_echoes(times, length).value
+    return times, speed, float(np.mean(scores))
+
+
+def _normalised_dot(a: np.ndarray, b: np.ndarray) -> float:
+    norm = float(np.linalg.norm(a) * np.linalg.norm(b))
+    return float(np.dot(a, b)) / norm if norm > 0.0 else 0.0
+
+
+def wave_speed_by_echoes(record: Record, wave_speed_guess: float, cage_mass: float,
+                         mass_per_length: float) -> tuple[Estimate, np.ndarray]:
+    """c from the echo spacing after the largest jerk of the top tension (step 3);
+    cage_mass: M_CG [kg] (the calibrated one), mass_per_length: m [kg/m].
+
+    Locating the train: the tension is first low-passed (``_smoothed``: load-cell noise
+    and the ringing of the tether's high modes otherwise make jerks of their own); t_0
+    is the largest jerk, and the peaks of the jerk within ±``ECHO_SEARCH`` round trips
+    of t_0 + k·Δt (Δt the spacing so far, from the guess) give a first, biased c.
+
+    Timing the echoes: every round trip reflects once at the held top (R = +1) and once
+    at the cage, a mass M on the tether of impedance Z = m·c, R(ω) = (iωM − Z)/(iωM + Z)
+    (:func:`cage_reflection`).  Its phase lead arg R ≈ 2Z/(ωM) makes the peak of the
+    jerk of every echo early by about the phase delay 2Z/(ω²M) per round trip (4-6 ms
+    at the 3.5-4 Hz of the low-passed jerks, out of 2L/c = 0.89 s at 1730 m), so c from
+    the peaks came out 0.5-0.7 % high; the group delay, +2(M/Z)/(1 + (ωM/Z)²), has the
+    other sign and is not what a peak follows.  So echo k (k = 1 … ``ECHO_COUNT``) is
+    instead timed by matching the jerk record to the first echo passed k times through
+    R (:func:`_matched_echoes`, c iterated since Z = m c); the train ends at the first
+    echo that matches worse than ``ECHO_MIN_CORRELATION``.  This is exact for a linear
+    tether ending in a mass: a clean pulse through the lumped-mass model (200 elements,
+    2.5 ms) gives c within 0.03 % with M = M_CG.
+
+    The termination model: after a snap, in the synthetic deep records, the echoes timed
+    with M = M_CG give c about 0.15 % low (3879-3884 m/s for 3888); the cause is not
+    known (the cage's drag and the wake do not explain it: without them it stays).
+    Their shapes match best with a heavier effective mass, about 1.3 M_CG, with which c
+    comes out about right — but the best-matching mass is poorly determined (0.8-1.4
+    M_CG between noise seeds) and biased high even where the cage is exactly a mass
+    (1.0-1.6 M_CG on clean pulses, there giving c up to 0.4 % high).  So the value is
+    c(M_CG), the reflection with the calibrated mass, and the effective mass M_eff (the
+    best mean correlation on a grid of ``ECHO_MASS_RANGE`` × M_CG, refined) only sizes
+    the systematic uncertainty of the termination model, δ = |c(M_eff) − c(M_CG)|: the
+    interval spans both models' statistical intervals
+    (:func:`harness.calibration.wave_speed_from_echoes`), each widened to
+    sqrt(h_stat² + δ²) on either side, [min over the two of c − sqrt(h_low² + δ²),
+    max of c + sqrt(h_high² + δ²)] (about ±0.3 % at 1730 m).  Returns the estimate and the echo times used [s].
     """
     table = read_timeseries(record.path)[0]
     time = table["time"]
@@ -218,8 +329,31 @@ def wave_speed_by_echoes(record: Record, wave_speed_guess: float
             break
         times.append(found)
         spacing = (found - first) / k
-    times = np.array(times)
-    return calibration.wave_speed_from_echoes(times, record.length), times
+    speed = (calibration.wave_speed_from_echoes(np.array(times), record.length).value
+             if len(times) >= 3 else wave_speed_guess)
+    rate = np.gradient(tension, time)
+    nominal_times, _, _ = _matched_echoes(time, rate, first, ECHO_COUNT, record.length,
+                                          speed, cage_mass, mass_per_length, stop=True)
+
+    def matched(mass: float) -> tuple[np.ndarray, float, float]:
+        return _matched_echoes(time, rate, first, len(nominal_times) - 1, record.length,
+                               speed, mass, mass_per_length)
+
+    grid = cage_mass * np.geomspace(*ECHO_MASS_RANGE, 25)
+    scores = [matched(mass)[2] for mass in grid]
+    best = int(np.argmax(scores))
+    effective = optimize.minimize_scalar(
+        lambda mass: -matched(mass)[2], method="bounded",
+        bounds=(grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]),
+        options={"xatol": 1e-3 * cage_mass})
+    mass = float(effective.x) if -effective.fun >= scores[best] else float(grid[best])
+    fitted = calibration.wave_speed_from_echoes(matched(mass)[0], record.length)
+    nominal = calibration.wave_speed_from_echoes(nominal_times, record.length)
+    systematic = abs(fitted.value - nominal.value)
+    low = min(e.value - math.hypot(e.value - e.low, systematic) for e in (fitted, nominal))
+    high = max(e.value + math.hypot(e.high - e.value, systematic) for e in (fitted, nominal))
+    estimate = Estimate(nominal.value, low, high, nominal.confidence)
+    return estimate, nominal_times
 
 
 def wave_speed_by_harmonics(record: Record, wave_speed_guess: float, mass_per_length: float,
@@ -276,7 +410,8 @@ def calibrate(static: list[Record], shallow: Record, known: Mapping[str, float],
                 for r in static]
     weights = calibration.fit_static_weights(np.array(lengths), np.array(tensions))
     cage = fit_shallow(shallow, weights, known)
-    c_echo, times = wave_speed_by_echoes(echo, wave_speed_guess) if echo else (None, [])
+    c_echo, times = (wave_speed_by_echoes(echo, wave_speed_guess, cage.virtual_mass.value,
+                                          mass_per_length) if echo else (None, []))
     c_harmonic, peaks, modes = (wave_speed_by_harmonics(harmonic, wave_speed_guess,
                                                         mass_per_length,
                                                         cage.virtual_mass.value)

@@ -110,12 +110,14 @@ def test_synthetic_calibration_recovers_the_coefficients(tmp_path):
     content = json.loads((tmp_path / "cal" / "calibration.json").read_text())
     estimates = content["estimates"]
     for symbol in ("W", "W_CG", "M_CG", "CV_CG", "EA (echo spacing)",
-                   "EA (harmonic spacing)", "c (harmonic spacing)"):
+                   "EA (harmonic spacing)", "c (harmonic spacing)", "c (echo spacing)"):
         assert estimates[symbol]["inside"], (symbol, estimates[symbol])
-    # picking echo times from the evolving wave front has a systematic error of about
-    # 0.5 % (harness.calibration_job) that its statistical interval does not cover
+    # echoes timed through the cage's reflection (harness.calibration_job): the peaks of
+    # the jerk alone came out 0.5 % high; the interval holds the termination model's
+    # systematic uncertainty and stays within ±0.5 %
     echo = estimates["c (echo spacing)"]
-    assert echo["value"] == pytest.approx(echo["true"], rel=0.01)
+    assert echo["value"] == pytest.approx(echo["true"], rel=0.003)
+    assert echo["high"] - echo["low"] < 0.01 * echo["value"]
     assert len(content["echo_times_s"]) >= 3 and content["harmonic_modes"][:3] == [1, 2, 3]
     assert sorted(content["records"]) == ["deep", "shallow", "static"]
     assert all((tmp_path / "cal" / r["file"]).is_file()
