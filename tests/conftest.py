@@ -37,14 +37,16 @@ def tethercage_fmu() -> Path:
     return built_fmu("TetherCage")
 
 
-def run_in_fresh_host(scenario: str, spec: dict, workdir: Path, timeout: float = 300.0) -> tuple[dict, str]:
-    """Run ``tests/fmu_driver.py SCENARIO`` in a new process; return (result, combined output).
+def run_in_fresh_host(scenario: str, spec: dict, workdir: Path, timeout: float = 300.0,
+                      driver: Path = DRIVER) -> tuple[dict, str]:
+    """Run ``tests/fmu_driver.py SCENARIO`` (or ``driver``) in a new process; return
+    (result, combined output).
 
     Asserts that the host process exited with code 0 (no crash at unload or exit).
     """
     spec_path = workdir / f"{scenario}.json"
     spec_path.write_text(json.dumps(spec))
-    proc = subprocess.run([sys.executable, str(DRIVER), scenario, str(spec_path)], cwd=workdir,
+    proc = subprocess.run([sys.executable, str(driver), scenario, str(spec_path)], cwd=workdir,
                           capture_output=True, text=True, timeout=timeout)
     output = proc.stdout + proc.stderr
     assert proc.returncode == 0, f"host exited with {proc.returncode}:\n{output[-3000:]}"

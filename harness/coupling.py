@@ -1,0 +1,259 @@
+"""Co-simulation masters for the two-body system Vessel.fmu + TetherCage.fmu (issue 5).
+
+The connections are one to one (no transformation), exactly those of
+``build/fmu/OspSystemStructure.xml``::
+
+    Vessel.aframe.heave              -> TetherCage.ship.heave
+    Vessel.aframe.heave_velocity     -> TetherCage.ship.heave_velocity
+    Vessel.aframe.heave_acceleration -> TetherCage.ship.heave_acceleration
+    TetherCage.tension.top           -> Vessel.aframe.tether_tension
+
+with TetherCage's ``ship.use_acceleration_input = true``.
+
+Consistent start: TetherCage is initialised first (its top node at the sheave, the
+tether hanging in static equilibrium), its static ``tension.top`` is read and set as
+Vessel's ``aframe.tether_tension`` before Vessel leaves initialisation mode, so the
+vessel starts floating in equilibrium under that tension (sheave at heave 0).
+
+Both FMUs hold their inputs over a communication step: Vessel applies the tension it was
+given as a constant force over the step; TetherCage takes the sheave state it was given
+as the state at the START of its step and moves the top node with that velocity and a
+constant acceleration (``ship.heave_acceleration``) over the step.
+
+Masters (functions returning a :class:`CoupledRun`):
+
+* :func:`run_jacobi` — both FMUs step from the values exchanged at the start of the step
+  (what parallel hosts such as libcosim do with their fixed-step algorithm; the tests
+  find libcosim on ``OspSystemStructure.xml`` equal to this master to ~1e-12 relative).
+  What each side sees: the tether gets the sheave's state at the start of its step, which
+  is what TetherCage expects, and extrapolates it with constant acceleration (path error
+  O(dt³) in heave); the vessel gets the tension at the start of the step as a zero-order
+  hold (force error O(dt), on average half a step late). An explicit, first-order
+  splitting. Stability: one delayed force, the tether's effective stiffness at the sheave
+  acting on the vessel a step late; expected to be harmless for the default 2 230 t ship
+  (measured stable at 5 and 20 ms, 60 s in 2 m / 8 s waves) and to be the weak point for
+  a light vessel (issue 5, case 2: not studied yet).
+* :func:`run_gauss_seidel` — vessel first: the vessel steps with the tension from the
+  start of the step (same zero-order hold as Jacobi), then the tether steps.
+  ``tether_input="end"`` (default; what a sequential host that connects the variables one
+  to one gives it): the sheave's state at the END of the vessel's step. TetherCage treats
+  its inputs as the state at the START of its step, so the tether then sees the sheave
+  path one step early (a lead of ``dt``: ~2 cm of heave at 1 m/s and 20 ms): with this
+  FMU's input semantics the one-to-one Gauss–Seidel is not more accurate than Jacobi.
+  ``tether_input="path"`` (a transformation the master makes, not a one-to-one
+  connection): the start-of-step heave and velocity with the mean acceleration over the
+  vessel's step, ``(v(t+dt) - v(t)) / dt``, so the tether's top node ends the step with
+  the vessel's end velocity — the sheave's path over the step. Stability: same kind as
+  Jacobi's (the tension is still held).
+
+Measured at 20 ms, 60 s, default ship + tether, regular waves 2 m / 8 s (tests): rms of
+the point-wise tension difference, relative to the rms dynamic tension (28.8 kN): GS-end
+vs Jacobi 2.2 %, GS-path vs Jacobi 1.2 %; each vs GS-path at 5 ms: Jacobi 1.95 %, GS-end
+1.97 %, GS-path 1.7 % (that includes the FMUs' own step-size dependence). rms dynamic
+tension within 0.4 % and sheave heave within 0.1 % between all three.
+
+Energy through the interface (power bond tension × sheave velocity, positive from
+vessel into tether), computed separately from what each FMU saw:
+
+* vessel side: ``sum T_in_k · (h_{k+1} - h_k)`` — the tension the vessel was given
+  (constant over the step) times its own sheave displacement: exact for the vessel;
+* tether side: ``sum dt/2 · (T_k·v_k + T_{k+1}·(v_k + a_k·dt))`` — the tether's own
+  tension output at both ends of the step times the top-node velocity it was given
+  (``v_k`` at the start, ``v_k + a_k·dt`` at the end): trapezoidal.
+
+Their difference, ``energy_residual``, is the coupling-error indicator (zero for an
+exact, monolithic coupling up to quadrature error); :meth:`CoupledRun.summary` also
+gives it relative to ``energy_throughput``, the positive part of the work of the dynamic
+tension on the vessel. Measured (same case): Jacobi 1.8e-5, GS-end 6.4e-4, GS-path
+7.5e-5 of the throughput. It reacts to the tether's wrong path (GS-end) but hardly to the
+zero-order hold of the tension, which both sides account alike: it is a consistency
+indicator, not a bound on the splitting error (a monolithic reference is needed for
+that; issue 5, not done yet).
+
+FMUs: pythonfmu FMUs run in this interpreter and put their resources folder first on
+``sys.path``; call the masters in a fresh process, or in one that has already imported
+the project's own ``models``, ``fmu_src`` and ``pythonfmu`` packages.
+"""
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+SHEAVE = ("aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration")
+TETHER_IN = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
+TENSION_OUT, TENSION_IN = "tension.top", "aframe.tether_tension"
+CONNECTIONS = (("Vessel", SHEAVE[0], "TetherCage", TETHER_IN[0]),
+               ("Vessel", SHEAVE[1], "TetherCage", TETHER_IN[1]),
+               ("Vessel", SHEAVE[2], "TetherCage", TETHER_IN[2]),
+               ("TetherCage", TENSION_OUT, "Vessel", TENSION_IN))
+
+
+class Slave:
+    """One fmpy FMU2Slave with variables by name; parameters set in initialisation mode."""
+
+    def __init__(self, fmu: str | Path, instance_name: str, unzip_dir: str | None = None):
+        self.md = read_model_description(str(fmu))
+        self._owns_dir = unzip_dir is None
+        self.dir = unzip_dir or extract(str(fmu))
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+
+    def vr(self, names) -> list[int]:
+        return [self.vars[n].valueReference for n in names]
+
+    def start(self, params: dict, t0: float = 0.0) -> None:
+        """instantiate, setupExperiment, enterInitializationMode, set ``params``."""
+        self.fmu.instantiate()
+        self.fmu.setupExperiment(startTime=t0)
+        self.fmu.enterInitializationMode()
+        self.set(params)
+
+    def set(self, values: dict) -> None:
+        for name, value in values.items():
+            kind = self.vars[name].type
+            if kind == "Real":
+                self.fmu.setReal(self.vr([name]), [float(value)])
+            elif kind == "Integer":
+                self.fmu.setInteger(self.vr([name]), [int(value)])
+            elif kind == "Boolean":
+                self.fmu.setBoolean(self.vr([name]), [bool(value)])
+            else:
+                self.fmu.setString(self.vr([name]), [str(value)])
+
+    def close(self) -> None:
+        try:
+            self.fmu.terminate()
+            self.fmu.freeInstance()
+        finally:
+            if self._owns_dir:
+                shutil.rmtree(self.dir, ignore_errors=True)
+
+
+@dataclass
+class CoupledRun:
+    """Time series at the communication points ``time[0] = t0 … time[n]`` of the
+    connected signals as each side produced and saw them, and the interface energies.
+
+    ``sheave`` (n+1, 3): Vessel's outputs; ``tether_input`` (n, 3): what TetherCage was
+    given for step k; ``tension`` (n+1,): TetherCage's output; ``tension_input`` (n,):
+    what Vessel was given for step k; ``cage_heave`` (n+1,)."""
+    master: str
+    dt: float
+    time: np.ndarray
+    sheave: np.ndarray
+    tether_input: np.ndarray
+    tension: np.ndarray
+    tension_input: np.ndarray
+    cage_heave: np.ndarray
+    static_tension: float
+    energy_vessel: float = 0.0
+    energy_tether: float = 0.0
+    energy_throughput: float = 0.0
+
+    @property
+    def energy_residual(self) -> float:
+        return self.energy_vessel - self.energy_tether
+
+    def summary(self) -> dict:
+        rel = self.energy_residual / self.energy_throughput if self.energy_throughput > 0 else 0.0
+        return {"master": self.master, "dt": self.dt, "duration": float(self.time[-1] - self.time[0]),
+                "static_tension": self.static_tension,
+                "rms_sheave_heave": float(np.sqrt(np.mean(self.sheave[:, 0] ** 2))),
+                "rms_tension_dynamic": float(np.sqrt(np.mean((self.tension - self.static_tension) ** 2))),
+                "energy_vessel": self.energy_vessel, "energy_tether": self.energy_tether,
+                "energy_residual": self.energy_residual, "energy_throughput": self.energy_throughput,
+                "energy_residual_relative": rel}
+
+
+def _energies(run: CoupledRun) -> None:
+    dt = run.dt
+    h = run.sheave[:, 0]
+    run.energy_vessel = float(np.sum(run.tension_input * np.diff(h)))
+    v0 = run.tether_input[:, 1]
+    v1 = v0 + run.tether_input[:, 2] * dt
+    p0, p1 = run.tension[:-1] * v0, run.tension[1:] * v1
+    run.energy_tether = float(np.sum(0.5 * dt * (p0 + p1)))
+    # one-way throughput: work of the dynamic tension on the sheave, positive part
+    dyn = (run.tension_input - run.static_tension) * np.diff(h)
+    run.energy_throughput = float(np.sum(np.clip(dyn, 0.0, None)))
+
+
+def _setup(vessel_fmu, tether_fmu, vessel_params, tether_params):
+    tether = Slave(tether_fmu, "tether")
+    tether.start({**(tether_params or {}), "ship.use_acceleration_input": True})
+    tether.set(dict(zip(TETHER_IN, (0.0, 0.0, 0.0))))
+    tether.fmu.exitInitializationMode()
+    t_vr = tether.vr([TENSION_OUT, "cage.heave"])
+    static = float(tether.fmu.getReal(t_vr[:1])[0])
+    vessel = Slave(vessel_fmu, "vessel")
+    vessel.start({**(vessel_params or {}), TENSION_IN: static})
+    vessel.fmu.exitInitializationMode()
+    return vessel, tether, static
+
+
+def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input="end"):
+    if tether_input not in ("end", "path"):
+        raise ValueError(f"tether_input must be 'end' or 'path', got {tether_input!r}")
+    n = int(round(duration / dt))
+    vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
+    try:
+        v_out, v_in = vessel.vr(SHEAVE), vessel.vr([TENSION_IN])
+        t_out, t_in = tether.vr([TENSION_OUT, "cage.heave"]), tether.vr(TETHER_IN)
+        sheave = np.empty((n + 1, 3))
+        tension, cage = np.empty(n + 1), np.empty(n + 1)
+        tin, tension_in = np.empty((n, 3)), np.empty(n)
+        sheave[0] = vessel.fmu.getReal(v_out)
+        tension[0], cage[0] = tether.fmu.getReal(t_out)
+        vstep, tstep = vessel.fmu.doStep, tether.fmu.doStep
+        vset, tset, vget, tget = vessel.fmu.setReal, tether.fmu.setReal, vessel.fmu.getReal, tether.fmu.getReal
+        for k in range(n):
+            t = k * dt
+            tension_in[k] = tension[k]
+            vset(v_in, [tension[k]])
+            if master == "jacobi":
+                tin[k] = sheave[k]
+                tset(t_in, list(tin[k]))
+                vstep(t, dt)
+                tstep(t, dt)
+                sheave[k + 1] = vget(v_out)
+            else:
+                vstep(t, dt)
+                sheave[k + 1] = vget(v_out)
+                if tether_input == "end":
+                    tin[k] = sheave[k + 1]
+                else:
+                    tin[k] = (sheave[k, 0], sheave[k, 1], (sheave[k + 1, 1] - sheave[k, 1]) / dt)
+                tset(t_in, list(tin[k]))
+                tstep(t, dt)
+            tension[k + 1], cage[k + 1] = tget(t_out)
+    finally:
+        vessel.close()
+        tether.close()
+    name = master if master == "jacobi" else f"gauss_seidel_{tether_input}"
+    run = CoupledRun(name, dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static)
+    _energies(run)
+    return run
+
+
+def run_jacobi(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_params: dict | None = None,
+               tether_params: dict | None = None) -> CoupledRun:
+    """Jacobi master (see the module docstring): both FMUs step from the values exchanged
+    at the start of each step; same algorithm as libcosim's fixed-step algorithm."""
+    return _run("jacobi", vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params)
+
+
+def run_gauss_seidel(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_params: dict | None = None,
+                     tether_params: dict | None = None, tether_input: str = "end") -> CoupledRun:
+    """Gauss–Seidel master, vessel first (see the module docstring for ``tether_input``:
+    ``"end"`` the sheave state at the end of the vessel's step, one to one; ``"path"``
+    start-of-step heave and velocity with the step's mean acceleration)."""
+    return _run("gauss_seidel", vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input)
+
+
+MASTERS = {"jacobi": run_jacobi, "gauss_seidel": run_gauss_seidel}

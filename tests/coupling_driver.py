@@ -1,0 +1,107 @@
+"""Coupled Vessel.fmu + TetherCage.fmu runs in a fresh host process (issue 5):
+``python coupling_driver.py SCENARIO SPEC.json``; prints one ``RESULT {json}`` line and
+writes arrays to ``spec["out"]`` (.npz).
+
+Scenarios: ``harness`` (harness.coupling masters, each of ``spec["masters"]``),
+``libcosim`` (build/fmu/OspSystemStructure.xml in libcosimpy), ``fmpy_ssp`` (fmpy on
+the .ssp). Only ``harness.coupling`` of the project is imported (it imports fmpy only),
+so the FMUs run their bundled ``models``.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from harness import coupling  # noqa: E402
+
+
+def scenario_harness(spec):
+    out, result = {}, {}
+    for key in spec["masters"]:
+        master, _, variant = key.partition(":")
+        kwargs = {"tether_input": variant} if variant else {}
+        start = time.perf_counter()
+        run = coupling.MASTERS[master](spec["vessel"], spec["tether"], spec["duration"], spec["dt"],
+                                       spec.get("vessel_params"), spec.get("tether_params"), **kwargs)
+        summary = run.summary()
+        summary["wall"] = time.perf_counter() - start
+        result[key] = summary
+        out[f"{key}.sheave"], out[f"{key}.tension"] = run.sheave, run.tension
+        out[f"{key}.tension_input"], out[f"{key}.cage_heave"] = run.tension_input, run.cage_heave
+    np.savez(spec["out"], **out)
+    return result
+
+
+def scenario_libcosim(spec):
+    from fmpy import read_model_description
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    def refs(fmu):
+        return {v.name: (v.valueReference, v.type) for v in read_model_description(fmu).modelVariables}
+
+    start = time.perf_counter()
+    execution = CosimExecution.from_osp_config_file(spec["config"])
+    vessel = execution.slave_index_from_instance_name("vessel")
+    tether = execution.slave_index_from_instance_name("tether")
+    vrefs, trefs = refs(spec["vessel"]), refs(spec["tether"])
+    for name, value in spec.get("vessel_params", {}).items():
+        vr, kind = vrefs[name]
+        {"Real": execution.real_initial_value, "Integer": execution.integer_initial_value,
+         "Boolean": execution.boolean_initial_value}[kind](vessel, vr, value)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    v_out = [vrefs[n][0] for n in coupling.SHEAVE + (coupling.TENSION_IN,)]
+    t_out = [trefs[n][0] for n in (coupling.TENSION_OUT, "cage.heave")]
+    n = int(round(spec["duration"] / spec["dt"]))
+    sheave, tension_in = np.empty((n + 1, 3)), np.full(n, np.nan)
+    tension, cage = np.empty(n + 1), np.empty(n + 1)
+    sheave[0], tension[0], cage[0] = np.nan, np.nan, np.nan
+    for k in range(1, n + 1):
+        # the first step() also initialises; the last-value observer has nothing before it,
+        # so row 0 (t = 0) stays NaN
+        if not execution.step():
+            raise RuntimeError(f"libcosim step {k} failed")
+        values = observer.last_real_values(vessel, v_out)
+        sheave[k], tension_in[k - 1] = values[:3], values[3]
+        tension[k], cage[k] = observer.last_real_values(tether, t_out)
+    status = execution.status()
+    np.savez(spec["out"], sheave=sheave, tension=tension, tension_input=tension_in, cage_heave=cage)
+    return {"steps": n, "wall": time.perf_counter() - start, "time": status.current_time * 1e-9}
+
+
+def scenario_fmpy_ssp(spec):
+    """fmpy.simulate_fmu on the .ssp, then fmpy.ssp.simulation.simulate_ssp (calm water,
+    the SSD's defaults); report what each did."""
+    import fmpy
+    result = {}
+    try:
+        fmpy.simulate_fmu(spec["ssp"], stop_time=spec["duration"], output_interval=spec["dt"])
+        result["simulate_fmu"] = "ran"
+    except Exception as err:
+        result["simulate_fmu"] = f"{type(err).__name__}: {err}"[:300]
+    try:
+        from fmpy.ssp.simulation import simulate_ssp
+        rows = simulate_ssp(spec["ssp"], stop_time=spec["duration"], step_size=spec["dt"])
+        result["simulate_ssp"] = "ran"
+        result["simulate_ssp_final"] = {name: float(rows[name][-1]) for name in rows.dtype.names}
+    except Exception as err:
+        result["simulate_ssp"] = f"{type(err).__name__}: {err}"[:300]
+    return result
+
+
+def main() -> int:
+    name, spec_path = sys.argv[1], sys.argv[2]
+    spec = json.loads(Path(spec_path).read_text())
+    result = globals()[f"scenario_{name}"](spec)
+    print("RESULT " + json.dumps(result), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,155 @@
+"""Two-body coupled runs, Vessel.fmu + TetherCage.fmu (issue 5, first slice): the harness's
+Jacobi and Gauss–Seidel masters, libcosim on build/fmu/OspSystemStructure.xml, the OSP-IS
+and SSP files, calm-water equilibrium, fmpy's SSP support. Every FMU run is in a fresh
+host process (tests/coupling_driver.py). Run with ``-s`` to see the figures."""
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+from conftest import FMU_DIR, built_fmu, run_in_fresh_host
+from fmu_src.osp_files import CONNECTIONS, INSTANCES, MD_NS, PORTS, SS_NS, system_structure, write_osp_files
+from harness import coupling
+
+DRIVER = Path(__file__).with_name("coupling_driver.py")
+DT, DURATION = 0.02, 60.0
+# regular waves, 2 m / 8 s head seas; soft moorings so the ship does not drift off
+WAVES = {"wave.kind": 1, "wave.height": 2.0, "wave.period": 8.0, "mooring.surge_stiffness": 1e5,
+         "mooring.sway_stiffness": 1e5, "mooring.yaw_stiffness": 1e8}
+GS = ("gauss_seidel:end", "gauss_seidel:path")
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    vessel, tether = built_fmu("Vessel"), built_fmu("TetherCage")
+    write_osp_files(FMU_DIR)   # what fmu_src.build's main() does after building both
+    return {"vessel": str(vessel), "tether": str(tether)}
+
+
+def _run(scenario, spec, tmp_path_factory, name):
+    work = tmp_path_factory.mktemp(name)
+    spec = {**spec, "out": str(work / "out.npz")}
+    result, _ = run_in_fresh_host(scenario, spec, work, driver=DRIVER)
+    return result, dict(np.load(spec["out"]))
+
+
+@pytest.fixture(scope="module")
+def waves(fmus, tmp_path_factory):
+    spec = {**fmus, "duration": DURATION, "dt": DT, "vessel_params": WAVES, "masters": ["jacobi", *GS]}
+    return _run("harness", spec, tmp_path_factory, "waves")
+
+
+def _rel_rms(a, b):
+    """rms(a - b) over the rms of b's fluctuation."""
+    return float(np.sqrt(np.mean((a - b) ** 2)) / np.std(b))
+
+
+def test_osp_and_ssp_files_describe_the_coupled_system(fmus):
+    ns = {"s": SS_NS}
+    root = ET.parse(FMU_DIR / "OspSystemStructure.xml").getroot()
+    assert root.find("s:BaseStepSize", ns).text == "0.02"
+    pairs = {(c[0].get("simulator"), c[0].get("name"), c[1].get("simulator"), c[1].get("name"))
+             for c in root.find("s:Connections", ns)}
+    assert pairs == set(CONNECTIONS) and len(CONNECTIONS) == 4
+    assert {(c[0], c[1], c[3]) for c in CONNECTIONS} == {("vessel" if a == "Vessel" else "tether", va, vb)
+                                                         for a, va, _, vb in coupling.CONNECTIONS}
+    value = root.find("s:Simulators/s:Simulator[@name='tether']/s:InitialValues/s:InitialValue", ns)
+    assert value.get("variable") == "ship.use_acceleration_input" and value[0].get("value") == "true"
+    for fmu_name, port in PORTS.items():
+        md = ET.parse(FMU_DIR / f"{fmu_name}_OspModelDescription.xml").getroot()
+        assert md.tag == f"{{{MD_NS}}}OspModelDescription"
+        variables = {v.name: v for v in read_model_description(fmus["vessel" if fmu_name == "Vessel" else "tether"])
+                     .modelVariables}
+        refs = [(v.get("ref"), v.get("unit")) for v in md.iter(f"{{{MD_NS}}}Variable")]
+        assert [r for r, _ in refs] == [port[0], port[1], port[2]]
+        for ref, unit in refs:
+            assert variables[ref].unit == unit, ref
+    with zipfile.ZipFile(FMU_DIR / "TetherVessel.ssp") as z:
+        names = set(z.namelist())
+    assert {"SystemStructure.ssd", *(f"resources/{f}.fmu" for f in INSTANCES.values())} <= names
+    from fmpy.ssp.ssd import read_ssd
+    ssd = read_ssd(str(FMU_DIR / "TetherVessel.ssp"), validate=True)   # against the SSP 1.0 schema
+    assert len(ssd.system.connections) == 4
+
+
+def test_libcosim_runs_the_osp_system_structure_like_the_harness_jacobi_master(fmus, waves, tmp_path_factory):
+    """Same algorithm (fixed-step Jacobi, values exchanged at the communication points),
+    same FMUs, the same doubles passed unchanged: only round-off may differ (libcosim
+    counts time in integer nanoseconds, so the times passed to fmi2DoStep, and with them
+    the wave phase, differ in the last bits; measured: ~1e-12 relative after 60 s)."""
+    spec = {**fmus, "config": str(FMU_DIR / "OspSystemStructure.xml"), "duration": DURATION, "dt": DT,
+            "vessel_params": WAVES}
+    result, lc = _run("libcosim", spec, tmp_path_factory, "libcosim")
+    _, jac = waves
+    assert result["steps"] == int(DURATION / DT)
+    # libcosim's last-value observer has nothing before the first step: compare t > 0
+    for key, scale in (("sheave", 1.0), ("tension", np.std(jac["jacobi.tension"])), ("cage_heave", 1.0)):
+        a, b = lc[key][1:], jac[f"jacobi.{key}"][1:]
+        print(f"libcosim vs harness Jacobi, {key}: max |diff| = {np.max(np.abs(a - b)):.3g}")
+        assert np.allclose(a, b, rtol=0, atol=1e-9 * scale), key
+    # consistent start in libcosim too: the vessel got the tether's static tension first
+    assert lc["tension_input"][0] == jac["jacobi.tension_input"][0] == jac["jacobi.tension"][0]
+    assert lc["tension_input"] == pytest.approx(jac["jacobi.tension_input"], rel=1e-9)
+
+
+def test_libcosim_variable_group_connection_of_the_sheave_ports(fmus, waves, tmp_path_factory):
+    """The OSP-IS LinearMechanicalPorts (tension + heave velocity) connected as one
+    VariableGroupConnection: libcosim reads the model descriptions and couples the same."""
+    work = tmp_path_factory.mktemp("groups")
+    config = work / "OspSystemStructure.xml"
+    config.write_text(system_structure(source_dir=str(FMU_DIR), group_connections=True))
+    duration = 20.0
+    spec = {**fmus, "config": str(config), "duration": duration, "dt": DT, "vessel_params": WAVES}
+    _, lc = _run("libcosim", spec, tmp_path_factory, "groups_run")
+    _, jac = waves
+    n = int(duration / DT) + 1
+    assert np.allclose(lc["tension"][1:], jac["jacobi.tension"][1:n], rtol=0, atol=1e-6)
+    assert np.allclose(lc["sheave"][1:], jac["jacobi.sheave"][1:n], rtol=0, atol=1e-9)
+
+
+def test_gauss_seidel_and_jacobi_agree_and_the_energy_residual_is_small(waves):
+    summary, runs = waves
+    for key, s in summary.items():
+        print(f"{key}: rms sheave heave {s['rms_sheave_heave']:.4f} m, rms dynamic tension "
+              f"{s['rms_tension_dynamic']:.1f} N, energy vessel {s['energy_vessel']:.6g} J, tether "
+              f"{s['energy_tether']:.6g} J, residual {s['energy_residual']:.4g} J "
+              f"({s['energy_residual_relative']:.2e} of throughput), wall {s['wall']:.2f} s")
+        assert np.isfinite(runs[f"{key}.tension"]).all() and np.isfinite(runs[f"{key}.sheave"]).all()
+        assert s["energy_throughput"] > 1e5
+        assert abs(s["energy_residual_relative"]) < 2e-3, key
+    j = runs["jacobi.tension"]
+    for key in GS:
+        d_t = _rel_rms(runs[f"{key}.tension"], j)
+        d_h = _rel_rms(runs[f"{key}.sheave"][:, 0], runs["jacobi.sheave"][:, 0])
+        d_c = _rel_rms(runs[f"{key}.cage_heave"], runs["jacobi.cage_heave"])
+        amp = summary[key]["rms_tension_dynamic"] / summary["jacobi"]["rms_tension_dynamic"] - 1
+        print(f"{key} vs jacobi: rms diff tension {d_t:.2%}, sheave heave {d_h:.3%}, cage heave {d_c:.2%}; "
+              f"rms dynamic tension {amp:+.2%}")
+        assert d_t < 0.04 and d_h < 0.005 and d_c < 0.03 and abs(amp) < 0.01, key
+
+
+def test_calm_water_starts_and_stays_in_equilibrium(fmus, tmp_path_factory):
+    spec = {**fmus, "duration": 30.0, "dt": DT, "vessel_params": {"wave.kind": 0}, "masters": ["jacobi", *GS]}
+    summary, runs = _run("harness", spec, tmp_path_factory, "calm")
+    for key, s in summary.items():
+        heave, tension = runs[f"{key}.sheave"][:, 0], runs[f"{key}.tension"]
+        print(f"calm, {key}: max |sheave heave| {np.max(np.abs(heave)):.2e} m, "
+              f"max |T/T0 - 1| {np.max(np.abs(tension / s['static_tension'] - 1)):.2e}")
+        assert np.max(np.abs(heave)) < 1e-3
+        assert np.max(np.abs(tension / s["static_tension"] - 1)) < 1e-3
+        assert runs[f"{key}.tension_input"][0] == s["static_tension"] == tension[0]
+
+
+def test_fmpy_ssp_support_is_reported(fmus, tmp_path_factory):
+    """Reports only: fmpy.simulate_fmu does not take an .ssp; fmpy.ssp.simulation.simulate_ssp
+    runs the system but ignores the SSD's ParameterBindings and starts every input at 0
+    (no consistent start: the vessel is initialised without the tether's pull)."""
+    spec = {"ssp": str(FMU_DIR / "TetherVessel.ssp"), "duration": 2.0, "dt": DT}
+    result, _ = run_in_fresh_host("fmpy_ssp", {**spec, "out": ""}, tmp_path_factory.mktemp("ssp"), driver=DRIVER)
+    print("fmpy SSP support:", json.dumps(result, indent=1))
