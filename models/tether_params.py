@@ -63,7 +63,9 @@ class TetherCageParameters:
     water_density: float = _p("water.density", "kg/m3", "Sea water density rho_w", 1025.0, positive=True)
     gravity: float = _p("gravity", "m/s2", "Acceleration of gravity (checks W < m*g)", 9.81, positive=True)
     max_step: float = _p("solver.max_step", "s",
-                         "Largest internal integration step; communication steps are divided to fit",
+                         "Largest internal integration step; communication steps are divided to fit. A mode "
+                         "of frequency f has a period error of about (2*pi*f*dt)^2/12: 0.4 % at 3.4 Hz "
+                         "with 10 ms",
                          0.01, positive=True)
     hht_alpha: float = _p("solver.hht_alpha", "",
                           "HHT-alpha numerical damping of unresolved element modes, in [-1/3, 0] "
