@@ -45,6 +45,40 @@ Masters (functions returning a :class:`CoupledRun`):
   vessel's step, ``(v(t+dt) - v(t)) / dt``, so the tether's top node ends the step with
   the vessel's end velocity — the sheave's path over the step. Stability: same kind as
   Jacobi's (the tension is still held).
+* :func:`run_iterative` — iterative with rollback. Each communication step both FMUs'
+  states are saved (fmi2GetFMUstate); the vessel steps with a trial tension ``T`` held
+  over the step, the tether then steps along the sheave's path over that step (as
+  ``tether_input="path"``: start heave and velocity, mean acceleration); both are restored
+  (fmi2SetFMUstate) and the step repeated with an updated ``T`` until the interface
+  residual is below the tolerance. Interface residual, step-mean (impulse) form::
+
+      r(T) = (T_k + T_{k+1}(T)) / 2 - T
+
+  ``T_k`` the tether's (converged) tension at the start of the step, ``T_{k+1}(T)`` its
+  tension at the end of the trial: the vessel's impulse ``T·dt`` equals the tether's
+  trapezoidal impulse on the sheave, which makes the converged splitting a trapezoidal
+  (second-order, A-stable) treatment of the interface force instead of Jacobi's
+  first-order zero-order hold, and makes the two energy bookkeepings agree (the vessel's
+  ``T·Δh`` and the tether's trapezoidal power, see below). The end-of-step form
+  ``T_{k+1}(T) - T`` would be the implicit-Euler analogue: as stable, but first order and
+  dissipative. Update: ``T ← T + ω r`` with Aitken's dynamic relaxation
+  ``ω_i = -ω_{i-1} r_{i-1} / (r_i - r_{i-1})``; on a scalar interface this is the secant
+  method, and IQN-ILS with its one secant pair reduces to the same update, so there is
+  nothing to choose between them here. ``ω`` is carried from step to step (it converges to
+  ``-1/r'(T)``, so the first correction of a step is already Newton-like; ``omega0 = 0.5``
+  at the first step or when the secant is undefined). Predictor: ``T`` linearly
+  extrapolated from the last two accepted values. Tolerance: 1e-6 of the static tension
+  (0.087 N for the default tether) by default; cap ``max_iterations`` (20), after which
+  the last trial is accepted and counted. The run records per step the number of step
+  pairs (``CoupledRun.iterations``) and the accepted ``|r|`` (``CoupledRun.residual``);
+  the summary gives their mean/max and ``steps_not_converged``. Measured: 2.0 step pairs
+  per step on average, at most 3, every step converged (default ship at 20 ms; light
+  vessel at 10 and 50 ms); wall time 2.5–3× Jacobi's in the tests (two step pairs plus the state copies).
+  Stability: the interface force is implicit in the step, so the master is not limited by
+  the delayed-force mechanism of Jacobi/Gauss–Seidel; what limits it is convergence of
+  the secant iteration, which needs ``r`` smooth in ``T`` (it is: the FMUs' states are
+  restored bit for bit). Accuracy: remaining errors are the FMUs' own step-size
+  dependence and the tether's constant-acceleration path over the step.
 
 Measured at 20 ms, 60 s, default ship + tether, regular waves 2 m / 8 s (tests): rms of
 the point-wise tension difference, relative to the rms dynamic tension (28.8 kN): GS-end
@@ -69,6 +103,27 @@ tension on the vessel. Measured (same case): Jacobi 1.8e-5, GS-end 6.4e-4, GS-pa
 zero-order hold of the tension, which both sides account alike: it is a consistency
 indicator, not a bound on the splitting error (a monolithic reference is needed for
 that; issue 5, not done yet).
+
+Iterative vs Jacobi (tests, default ship, regular waves 2 m / 8 s, 20 s): rms difference
+against Jacobi at a 4× smaller step (5 ms; no monolithic reference yet), relative to the
+fluctuation: tension iterative 1.65 % vs Jacobi 1.82 %, cage heave 0.88 % vs 1.07 %,
+sheave heave 0.062 % vs 0.067 % — closer, but the margin is small because most of that
+difference is the FMUs' own step-size dependence and the 5 ms Jacobi's own splitting
+error, not the coupling at 20 ms. Energy residual: iterative 3.9e-5 of the throughput.
+
+Light vessel (12 × 5 m box, 1.25 m design draft, 76.9 t = ρV; the 87 kN tether sinks it a
+further ~0.14 m; 1 m freeboard; same tether and cage; moorings 2e4 N/m surge and sway,
+1e6 N·m/rad yaw), 60 s of 2 m / 8 s regular waves (tests): all four masters (Jacobi, GS-end,
+GS-path, iterative) stay finite and bounded at 10 ms AND at 50 ms (tension within
+0.54–1.35 of static, rms dynamic tension 14.4–14.7 kN, rms sheave heave 0.75 m). Against
+the iterative master at 10 ms (rms difference relative to the fluctuation), at 50 ms:
+tension iterative 1.06 %, GS-path 1.21 %, Jacobi 2.51 %, GS-end 4.30 %; cage heave 0.52 %,
+0.62 %, 1.52 %, 3.70 %. So with this 1730 m tether the vessel–tether coupling is not
+strong enough to destabilise the explicit masters at 50 ms even for a 77 t boat: the
+difference between the masters at 50 ms is accuracy, not stability. A 40 s probe (not a
+test) at 100 and 200 ms found Jacobi, GS-path and the iterative master still bounded
+(Jacobi's rms dynamic tension +5.7 % over the iterative's at 200 ms; the iterative
+master converged every step, 2.5 step pairs on average).
 
 FMUs: pythonfmu FMUs run in this interpreter and put their resources folder first on
 ``sys.path``; call the masters in a fresh process, or in one that has already imported
@@ -155,6 +210,9 @@ class CoupledRun:
     energy_vessel: float = 0.0
     energy_tether: float = 0.0
     energy_throughput: float = 0.0
+    iterations: np.ndarray | None = None   # (n,) iterative master: FMU step pairs per step
+    residual: np.ndarray | None = None     # (n,) iterative master: |r| accepted at each step [N]
+    tolerance: float | None = None         # iterative master: the |r| it had to reach [N]
 
     @property
     def energy_residual(self) -> float:
@@ -168,7 +226,15 @@ class CoupledRun:
                 "rms_tension_dynamic": float(np.sqrt(np.mean((self.tension - self.static_tension) ** 2))),
                 "energy_vessel": self.energy_vessel, "energy_tether": self.energy_tether,
                 "energy_residual": self.energy_residual, "energy_throughput": self.energy_throughput,
-                "energy_residual_relative": rel}
+                "energy_residual_relative": rel, **self._iteration_summary()}
+
+    def _iteration_summary(self) -> dict:
+        if self.iterations is None:
+            return {}
+        return {"tolerance": self.tolerance, "iterations_mean": float(np.mean(self.iterations)),
+                "iterations_max": int(np.max(self.iterations)),
+                "steps_not_converged": int(np.sum(~(self.residual <= self.tolerance))),
+                "residual_max": float(np.max(self.residual))}
 
 
 def _energies(run: CoupledRun) -> None:
@@ -256,4 +322,68 @@ def run_gauss_seidel(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_
     return _run("gauss_seidel", vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input)
 
 
-MASTERS = {"jacobi": run_jacobi, "gauss_seidel": run_gauss_seidel}
+def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_params: dict | None = None,
+                  tether_params: dict | None = None, tolerance: float | None = None, max_iterations: int = 20,
+                  omega0: float = 0.5) -> CoupledRun:
+    """Iterative master with rollback (see the module docstring): each step, save both
+    FMUs' states, step the vessel with a trial tension ``T`` held over the step, step the
+    tether along the sheave's path (``tether_input="path"``), restore and repeat until the
+    step-mean residual ``r(T) = (T_k + T_{k+1}(T)) / 2 - T`` is below ``tolerance`` [N]
+    (default 1e-6 of the static tension), updating ``T`` by the secant (scalar Aitken /
+    IQN-ILS) step; at most ``max_iterations`` step pairs, after which the last trial is
+    accepted and counted in ``steps_not_converged``."""
+    n = int(round(duration / dt))
+    vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
+    tol = 1e-6 * abs(static) if tolerance is None else float(tolerance)
+    try:
+        v_out, v_in = vessel.vr(SHEAVE), vessel.vr([TENSION_IN])
+        t_out, t_in = tether.vr([TENSION_OUT, "cage.heave"]), tether.vr(TETHER_IN)
+        sheave = np.empty((n + 1, 3))
+        tension, cage = np.empty(n + 1), np.empty(n + 1)
+        tin, tension_in = np.empty((n, 3)), np.empty(n)
+        iterations, residual = np.zeros(n, dtype=int), np.empty(n)
+        sheave[0] = vessel.fmu.getReal(v_out)
+        tension[0], cage[0] = tether.fmu.getReal(t_out)
+        vf, tf = vessel.fmu, tether.fmu
+        omega = omega0
+        for k in range(n):
+            t = k * dt
+            s_v, s_t = vf.getFMUstate(), tf.getFMUstate()
+            # predictor: the step-mean tension extrapolated from the last two accepted steps
+            T = tension[k] if k == 0 else (2 * tension_in[k - 1] - tension_in[k - 2] if k > 1 else tension_in[0])
+            r_prev = None
+            for i in range(max_iterations):
+                if i:
+                    vf.setFMUstate(s_v)
+                    tf.setFMUstate(s_t)
+                vf.setReal(v_in, [T])
+                vf.doStep(t, dt)
+                end = vf.getReal(v_out)
+                path = (sheave[k, 0], sheave[k, 1], (end[1] - sheave[k, 1]) / dt)
+                tf.setReal(t_in, list(path))
+                tf.doStep(t, dt)
+                T1, c1 = tf.getReal(t_out)
+                r = 0.5 * (tension[k] + T1) - T
+                iterations[k] = i + 1
+                if abs(r) <= tol or not np.isfinite(r) or i == max_iterations - 1:
+                    break
+                if r_prev is not None and r != r_prev:
+                    omega = -omega * r_prev / (r - r_prev)   # scalar Aitken = secant
+                    if not np.isfinite(omega):
+                        omega = omega0
+                r_prev = r
+                T = T + omega * r
+            vf.freeFMUstate(s_v)
+            tf.freeFMUstate(s_t)
+            tension_in[k], residual[k], tin[k] = T, abs(r), path
+            sheave[k + 1], tension[k + 1], cage[k + 1] = end, T1, c1
+    finally:
+        vessel.close()
+        tether.close()
+    run = CoupledRun("iterative", dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static,
+                     iterations=iterations, residual=residual, tolerance=tol)
+    _energies(run)
+    return run
+
+
+MASTERS = {"jacobi": run_jacobi, "gauss_seidel": run_gauss_seidel, "iterative": run_iterative}

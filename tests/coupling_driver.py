@@ -25,6 +25,7 @@ def scenario_harness(spec):
     for key in spec["masters"]:
         master, _, variant = key.partition(":")
         kwargs = {"tether_input": variant} if variant else {}
+        kwargs.update(spec.get("master_kwargs", {}).get(key, {}))
         start = time.perf_counter()
         run = coupling.MASTERS[master](spec["vessel"], spec["tether"], spec["duration"], spec["dt"],
                                        spec.get("vessel_params"), spec.get("tether_params"), **kwargs)
@@ -33,6 +34,8 @@ def scenario_harness(spec):
         result[key] = summary
         out[f"{key}.sheave"], out[f"{key}.tension"] = run.sheave, run.tension
         out[f"{key}.tension_input"], out[f"{key}.cage_heave"] = run.tension_input, run.cage_heave
+        if run.iterations is not None:
+            out[f"{key}.iterations"], out[f"{key}.residual"] = run.iterations, run.residual
     np.savez(spec["out"], **out)
     return result
 

@@ -153,3 +153,134 @@ def test_fmpy_ssp_support_is_reported(fmus, tmp_path_factory):
     spec = {"ssp": str(FMU_DIR / "TetherVessel.ssp"), "duration": 2.0, "dt": DT}
     result, _ = run_in_fresh_host("fmpy_ssp", {**spec, "out": ""}, tmp_path_factory.mktemp("ssp"), driver=DRIVER)
     print("fmpy SSP support:", json.dumps(result, indent=1))
+
+
+# --- iterative master with rollback (issue 5) ----------------------------------------
+ITER_DURATION = 20.0
+
+
+@pytest.fixture(scope="module")
+def iterative_runs(fmus, tmp_path_factory):
+    """Default ship, 20 s of the WAVES case: the iterative master and Jacobi at DT, Jacobi at DT/4."""
+    base = {**fmus, "duration": ITER_DURATION, "vessel_params": WAVES}
+    coarse = _run("harness", {**base, "dt": DT, "masters": ["iterative", "jacobi"]}, tmp_path_factory, "iter")
+    fine = _run("harness", {**base, "dt": DT / 4, "masters": ["jacobi"]}, tmp_path_factory, "iter_fine")
+    return coarse, fine
+
+
+def test_iterative_master_converges_every_step(iterative_runs):
+    (summary, runs), _ = iterative_runs
+    s = summary["iterative"]
+    it, res = runs["iterative.iterations"], runs["iterative.residual"]
+    print(f"iterative, default ship, {DT * 1e3:.0f} ms: tolerance {s['tolerance']:.3g} N, iterations per step "
+          f"mean {it.mean():.2f} max {it.max()}, max residual {res.max():.3g} N, steps not converged "
+          f"{s['steps_not_converged']}, energy residual {s['energy_residual_relative']:.2e} of throughput, "
+          f"wall {s['wall']:.1f} s (Jacobi {summary['jacobi']['wall']:.1f} s)")
+    assert len(it) == int(round(ITER_DURATION / DT))
+    assert s["steps_not_converged"] == 0 and np.all(res <= s["tolerance"])
+    assert s["tolerance"] == pytest.approx(1e-6 * s["static_tension"])
+    assert it.max() <= 5        # secant on a smooth scalar interface: 2-3 step pairs measured
+    assert abs(s["energy_residual_relative"]) < 5e-4
+    # the accepted interface value is the step mean of the tether's tension, to tolerance
+    T, T_in = runs["iterative.tension"], runs["iterative.tension_input"]
+    assert np.max(np.abs(0.5 * (T[:-1] + T[1:]) - T_in)) <= s["tolerance"]
+
+
+def test_iterative_master_is_closer_than_jacobi_to_a_finer_jacobi_run(iterative_runs):
+    """No monolithic reference yet: Jacobi at DT/4 stands in for it. The iterative master
+    at DT must be closer to it than Jacobi at DT (tension, cage heave, sheave heave)."""
+    (_, runs), (_, fine) = iterative_runs
+    ref = {key: fine[f"jacobi.{key}"][::4] for key in ("tension", "cage_heave")}
+    ref["sheave"] = fine["jacobi.sheave"][::4, 0]
+    diffs = {}
+    for master in ("iterative", "jacobi"):
+        got = {"tension": runs[f"{master}.tension"], "cage_heave": runs[f"{master}.cage_heave"],
+               "sheave": runs[f"{master}.sheave"][:, 0]}
+        diffs[master] = {key: _rel_rms(got[key], ref[key]) for key in ref}
+        print(f"{master} at {DT * 1e3:.0f} ms vs Jacobi at {DT * 250:.0f} ms: " +
+              ", ".join(f"{key} {d:.3%}" for key, d in diffs[master].items()))
+    for key in ("tension", "cage_heave", "sheave"):
+        assert diffs["iterative"][key] < diffs["jacobi"][key], key
+
+
+def test_iterative_master_reports_the_steps_it_could_not_converge(fmus, tmp_path_factory):
+    """With the cap at one step pair per step (no rollback: the predictor alone) the
+    unconverged steps are counted, not hidden."""
+    spec = {**fmus, "duration": 2.0, "dt": DT, "vessel_params": WAVES, "masters": ["iterative"],
+            "master_kwargs": {"iterative": {"max_iterations": 1}}}
+    summary, runs = _run("harness", spec, tmp_path_factory, "iter_cap")
+    s = summary["iterative"]
+    print(f"iterative capped at 1 step pair: {s['steps_not_converged']} of {len(runs['iterative.iterations'])} "
+          f"steps not converged, max residual {s['residual_max']:.3g} N")
+    assert np.all(runs["iterative.iterations"] == 1)
+    assert s["steps_not_converged"] == int(np.sum(runs["iterative.residual"] > s["tolerance"])) > 0
+
+
+# light vessel: 12 x 5 m box, 1.25 m design draft (76.9 t, rho V; the tether's 87 kN sinks it
+# ~0.14 m more, 1 m freeboard), same tether and cage, soft moorings
+LIGHT_WAVES = {"wave.kind": 1, "wave.height": 2.0, "wave.period": 8.0, "mooring.surge_stiffness": 2e4,
+               "mooring.sway_stiffness": 2e4, "mooring.yaw_stiffness": 1e6}
+LIGHT_DT, LIGHT_DURATION = 0.05, 60.0
+
+
+@pytest.fixture(scope="module")
+def light_vessel(tmp_path_factory):
+    import subprocess
+    import sys
+    path = tmp_path_factory.mktemp("light") / "Workboat.fmu"
+    tethersim = Path(sys.executable).parent / "tethersim"
+    done = subprocess.run([str(tethersim), "vessel-fmu", "--hull", "box", "--length", "12", "--beam", "5",
+                           "--draft", "1.25", "--freeboard", "1.0", "--output", str(path)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return str(path)
+
+
+LIGHT_MASTERS = ["iterative", "jacobi", *GS]
+
+
+@pytest.fixture(scope="module")
+def light_runs(fmus, light_vessel, tmp_path_factory):
+    """All four masters on the light vessel at 10 ms and at 50 ms, 60 s of LIGHT_WAVES."""
+    spec = {"vessel": light_vessel, "tether": fmus["tether"], "duration": LIGHT_DURATION,
+            "vessel_params": LIGHT_WAVES, "masters": LIGHT_MASTERS}
+    return {dt: _run("harness", {**spec, "dt": dt}, tmp_path_factory, f"light_{int(dt * 1e3)}ms")
+            for dt in (0.01, 0.05)}
+
+
+@pytest.mark.parametrize("dt", [0.01, 0.05])
+def test_light_vessel_masters_stay_stable(light_runs, dt):
+    """Every master at 10 ms and at 50 ms over 60 s of 2 m / 8 s waves: finite, bounded
+    (no growth of the tension fluctuation), the iterative master converged at every step."""
+    summary, runs = light_runs[dt]
+    per_20s = int(round(20.0 / dt))
+    for key in LIGHT_MASTERS:
+        s, T, h = summary[key], runs[f"{key}.tension"], runs[f"{key}.sheave"][:, 0]
+        growth = np.std(T[-per_20s:]) / np.std(T[per_20s:2 * per_20s])
+        print(f"light vessel, {key} at {dt * 1e3:.0f} ms: T/T0 in [{T.min() / s['static_tension']:.3f}, "
+              f"{T.max() / s['static_tension']:.3f}], rms dynamic tension {s['rms_tension_dynamic']:.0f} N, "
+              f"rms sheave heave {s['rms_sheave_heave']:.4f} m, std T last 20 s / 20-40 s {growth:.3f}, "
+              f"energy residual {s['energy_residual_relative']:.2e}, wall {s['wall']:.1f} s"
+              + (f", iterations mean {s['iterations_mean']:.2f} max {s['iterations_max']}" if key == "iterative" else ""))
+        assert np.isfinite(T).all() and np.isfinite(runs[f"{key}.sheave"]).all(), key
+        assert 0.3 < T.min() / s["static_tension"] and T.max() / s["static_tension"] < 1.7, key
+        assert np.max(np.abs(h)) < 3.0 and growth < 1.2, key
+        assert abs(s["rms_tension_dynamic"] / summary["iterative"]["rms_tension_dynamic"] - 1) < 0.03, key
+    assert summary["iterative"]["steps_not_converged"] == 0
+    assert summary["iterative"]["iterations_max"] <= 5
+
+
+def test_light_vessel_iterative_at_50_ms_is_closest_to_the_10_ms_run(light_runs):
+    """Reference: the iterative master at 10 ms (no monolithic reference yet). At 50 ms the
+    iterative master is closer to it than Jacobi and the one-to-one Gauss–Seidel."""
+    (_, fine), (_, coarse) = light_runs[0.01], light_runs[0.05]
+    step = 5
+    ref_t, ref_c = fine["iterative.tension"][::step], fine["iterative.cage_heave"][::step]
+    diffs = {}
+    for key in LIGHT_MASTERS:
+        diffs[key] = (_rel_rms(coarse[f"{key}.tension"], ref_t), _rel_rms(coarse[f"{key}.cage_heave"], ref_c))
+        print(f"light vessel, {key} at 50 ms vs iterative at 10 ms: tension {diffs[key][0]:.2%}, "
+              f"cage heave {diffs[key][1]:.2%}")
+    for key in ("jacobi", "gauss_seidel:end"):
+        assert diffs["iterative"][0] < diffs[key][0] and diffs["iterative"][1] < diffs[key][1], key
+    assert diffs["iterative"][0] < 0.02 and diffs["iterative"][1] < 0.01
