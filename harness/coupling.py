@@ -263,19 +263,24 @@ def _setup(vessel_fmu, tether_fmu, vessel_params, tether_params):
     return vessel, tether, static
 
 
+def _recording(vessel, tether, n: int):
+    """Value references (vessel out, vessel in, tether out, tether in) and the arrays of an
+    n-step run — sheave (n+1, 3), tension and cage heave (n+1), tether inputs (n, 3) and
+    vessel tension input (n) — with the first samples read."""
+    refs = (vessel.vr(SHEAVE), vessel.vr([TENSION_IN]), tether.vr([TENSION_OUT, "cage.heave"]), tether.vr(TETHER_IN))
+    sheave, tension, cage = np.empty((n + 1, 3)), np.empty(n + 1), np.empty(n + 1)
+    sheave[0] = vessel.fmu.getReal(refs[0])
+    tension[0], cage[0] = tether.fmu.getReal(refs[2])
+    return refs, sheave, tension, cage, np.empty((n, 3)), np.empty(n)
+
+
 def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input="end"):
     if tether_input not in ("end", "path"):
         raise ValueError(f"tether_input must be 'end' or 'path', got {tether_input!r}")
     n = int(round(duration / dt))
     vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
     try:
-        v_out, v_in = vessel.vr(SHEAVE), vessel.vr([TENSION_IN])
-        t_out, t_in = tether.vr([TENSION_OUT, "cage.heave"]), tether.vr(TETHER_IN)
-        sheave = np.empty((n + 1, 3))
-        tension, cage = np.empty(n + 1), np.empty(n + 1)
-        tin, tension_in = np.empty((n, 3)), np.empty(n)
-        sheave[0] = vessel.fmu.getReal(v_out)
-        tension[0], cage[0] = tether.fmu.getReal(t_out)
+        (v_out, v_in, t_out, t_in), sheave, tension, cage, tin, tension_in = _recording(vessel, tether, n)
         vstep, tstep = vessel.fmu.doStep, tether.fmu.doStep
         vset, tset, vget, tget = vessel.fmu.setReal, tether.fmu.setReal, vessel.fmu.getReal, tether.fmu.getReal
         for k in range(n):
@@ -336,14 +341,8 @@ def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_par
     vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
     tol = 1e-6 * abs(static) if tolerance is None else float(tolerance)
     try:
-        v_out, v_in = vessel.vr(SHEAVE), vessel.vr([TENSION_IN])
-        t_out, t_in = tether.vr([TENSION_OUT, "cage.heave"]), tether.vr(TETHER_IN)
-        sheave = np.empty((n + 1, 3))
-        tension, cage = np.empty(n + 1), np.empty(n + 1)
-        tin, tension_in = np.empty((n, 3)), np.empty(n)
+        (v_out, v_in, t_out, t_in), sheave, tension, cage, tin, tension_in = _recording(vessel, tether, n)
         iterations, residual = np.zeros(n, dtype=int), np.empty(n)
-        sheave[0] = vessel.fmu.getReal(v_out)
-        tension[0], cage[0] = tether.fmu.getReal(t_out)
         vf, tf = vessel.fmu, tether.fmu
         omega = omega0
         for k in range(n):
