@@ -68,11 +68,14 @@ class TetherCage(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         heave, velocity, acceleration = self.inputs
-        if not (math.isfinite(heave) and math.isfinite(velocity) and math.isfinite(acceleration)):
-            for name, value in zip(("ship.heave", "ship.heave_velocity", "ship.heave_acceleration"), self.inputs):
-                if not math.isfinite(value):
-                    self.fail(name, f"input is {value!r} at t = {current_time:g} s; the step was not taken")
-        self.model.step(step_size, heave, velocity, acceleration if self.use_acceleration_input else None)
+        if not self.use_acceleration_input and not math.isfinite(acceleration):
+            # unused by the model, but a non-finite input is the host's error all the same
+            self.fail("ship.heave_acceleration", f"input is {acceleration!r} at t = {current_time:g} s; "
+                      "the step was not taken")
+        try:
+            self.model.step(step_size, heave, velocity, acceleration if self.use_acceleration_input else None)
+        except ModelInputError as err:
+            self.fail(err.name, f"{err.problem} at t = {current_time:g} s; the step was not taken")
         return True
 
     def model_state(self):

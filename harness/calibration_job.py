@@ -20,9 +20,9 @@ the A-frame), ``cage.heave_acceleration`` [m/s²] and ``cage.heave_velocity`` [m
    (low-passed) top tension and the echoes after it, every round trip 2L/c
    (:func:`wave_speed_by_echoes`, :func:`harness.calibration.wave_speed_from_echoes`).
    Each round trip includes one reflection at the cage, a mass on the tether, which is
-   frequency dependent (:func:`cage_reflection`); the echo times are therefore matched
-   against the first echo passed through that reflection, not taken at the peaks of
-   the jerk (which come early by the reflection's phase advance, +0.5 % in c).
+   frequency dependent (:func:`models.tether_analytic.mass_reflection`); the echo times
+   are therefore matched against the first echo passed through that reflection, not
+   taken at the peaks of the jerk (which come early by the reflection's phase advance, +0.5 % in c).
 4. c from the natural frequencies in the cage-acceleration spectrum of a deep record
    (peaks of at least a decade in ``HARMONIC_BAND``), by harmonic spacing
    (:func:`wave_speed_by_harmonics`, :func:`harness.calibration.wave_speed_from_harmonics`).
@@ -53,10 +53,10 @@ from scipy import optimize, signal
 from harness import analysis, calibration
 from harness.calibration import CageCoefficients, Estimate, StaticWeights
 from harness.fmu_runner import DEFAULT_FMU, FmuSession
-from models.tether_analytic import tip_mass_roots
 from harness.results import atomic_folder, read_timeseries, write_json, write_timeseries
 from harness.scenario import Scenario
 from harness.ship_input import ship_motion
+from models.tether_analytic import mass_reflection, tip_mass_roots
 
 SHALLOW_LIMIT = 50.0  # m: deeper, T_0 no longer stands in for T_L (the paper)
 ECHO_COUNT = 5  # echoes sought after the largest jerk
@@ -198,23 +198,6 @@ def _largest_in(time: np.ndarray, record: np.ndarray, centre: float, half_width:
     return float(found[0]) if len(found) else None
 
 
-def cage_reflection(frequency: np.ndarray, cage_mass: float, impedance: float
-                    ) -> np.ndarray:
-    """Reflection coefficient of a tension wave at the cage, a mass M [kg] at the end of a
-    tether of impedance Z = m·c [N·s/m], at ``frequency`` [Hz] (time factor e^{iωt}):
-
-        R(ω) = (iωM − Z)/(iωM + Z),   |R| = 1,   arg R = 2·arctan(Z/(ωM)).
-
-    (At the ship, a held end, tension reflects with R = +1.)  Well above Z/M (0.24 Hz
-    for the ROPOS cage at 1730 m) R → 1 with a small phase *lead* 2Z/(ωM): the
-    carrier of a reflected jerk — and so the peak of |dT/dt| — arrives early by the
-    phase delay 2Z/(ω²M) (4.8 ms at 4 Hz), while its envelope is late by the group
-    delay 2(M/Z)/(1 + (ωM/Z)²), the same to first order.
-    """
-    omega_mass = 2.0j * math.pi * np.asarray(frequency, dtype=float) * cage_mass
-    return (omega_mass - impedance) / (omega_mass + impedance)
-
-
 def _window(length: int) -> np.ndarray:
     return signal.windows.tukey(length, 0.5)
 
@@ -226,7 +209,8 @@ def _matched_echoes(time: np.ndarray, rate: np.ndarray, first: float, count: int
 
     The window of the jerk record ``rate`` (dT/dt of the low-passed top tension) of
     half-width ``ECHO_WINDOW`` round trips around the first echo, passed k times
-    through :func:`cage_reflection` (Z = m·c), is the predicted shape of echo k; its
+    through :func:`models.tether_analytic.mass_reflection` (Z = m·c), is the predicted
+    shape of echo k; its
     time is the lag of the largest normalised correlation with the record within
     ±``ECHO_TOLERANCE`` round trips of t_0 + k·2L/c (refined by a parabola).  c is
     iterated from ``speed`` (Z and the predictions depend on it).  ``stop``: end the
@@ -245,7 +229,7 @@ def _matched_echoes(time: np.ndarray, rate: np.ndarray, first: float, count: int
         reference = rate[begin: begin + 2 * half + 1] * taper
         size = 1 << int(math.ceil(math.log2(8 * (2 * half + 1) + count * trip / step)))
         spectrum = np.fft.rfft(reference, size)
-        reflection = cage_reflection(np.fft.rfftfreq(size, step), cage_mass,
+        reflection = mass_reflection(np.fft.rfftfreq(size, step), cage_mass,
                                      mass_per_length * speed)
         search = max(1, int(math.ceil(ECHO_TOLERANCE * trip / step)))
         times, scores = [first], []
@@ -289,7 +273,8 @@ def wave_speed_by_echoes(record: Record, wave_speed_guess: float, cage_mass: flo
 
     Timing the echoes: every round trip reflects once at the held top (R = +1) and once
     at the cage, a mass M on the tether of impedance Z = m·c, R(ω) = (iωM − Z)/(iωM + Z)
-    (:func:`cage_reflection`).  Its phase lead arg R ≈ 2Z/(ωM) makes the peak of the
+    (:func:`models.tether_analytic.mass_reflection`).  Its phase lead arg R ≈ 2Z/(ωM)
+    makes the peak of the
     jerk of every echo early by about the phase delay 2Z/(ω²M) per round trip (4-6 ms
     at the 3.5-4 Hz of the low-passed jerks, out of 2L/c = 0.89 s at 1730 m), so c from
     the peaks came out 0.5-0.7 % high; the group delay, +2(M/Z)/(1 + (ωM/Z)²), has the

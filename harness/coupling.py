@@ -139,6 +139,8 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
+from harness.fmu_runner import set_by_name
+
 SHEAVE = ("aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration")
 TETHER_IN = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
 TENSION_OUT, TENSION_IN = "tension.top", "aframe.tether_tension"
@@ -170,16 +172,7 @@ class Slave:
         self.set(params)
 
     def set(self, values: dict) -> None:
-        for name, value in values.items():
-            kind = self.vars[name].type
-            if kind == "Real":
-                self.fmu.setReal(self.vr([name]), [float(value)])
-            elif kind == "Integer":
-                self.fmu.setInteger(self.vr([name]), [int(value)])
-            elif kind == "Boolean":
-                self.fmu.setBoolean(self.vr([name]), [bool(value)])
-            else:
-                self.fmu.setString(self.vr([name]), [str(value)])
+        set_by_name(self.fmu, self.vars, values)
 
     def close(self) -> None:
         try:

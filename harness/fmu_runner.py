@@ -45,6 +45,18 @@ _PROGRESS_CHUNK = 2000  # steps between progress-bar updates
 _PROGRESS_DELAY = 3.0  # s of wall time before the bar appears
 
 
+def set_by_name(slave: FMU2Slave, variables: Mapping[str, object],
+                values: Mapping[str, object]) -> None:
+    """Set FMU variables by name, each through the setter of its declared type
+    (``variables``: name → fmpy ScalarVariable)."""
+    setters = {"Real": (slave.setReal, float), "Integer": (slave.setInteger, int),
+               "Boolean": (slave.setBoolean, bool), "String": (slave.setString, str)}
+    for name, value in values.items():
+        variable = variables[name]
+        setter, cast = setters[variable.type]
+        setter([variable.valueReference], [cast(value)])
+
+
 class FmuError(RuntimeError):
     """An FMI call failed; the message is the FMU's own explanation (its error log)."""
 
@@ -174,14 +186,11 @@ class FmuSession:
         return Trajectory(motion.time, signals, units, wall_time, self.path)
 
     def _set_parameters(self, slave: FMU2Slave, parameters: Mapping[str, object]) -> None:
-        setters = {"Real": (slave.setReal, float), "Integer": (slave.setInteger, int),
-                   "Boolean": (slave.setBoolean, bool)}
-        for name, value in parameters.items():
+        for name in parameters:
             variable = self.variables.get(name)
             if variable is None or variable.causality != "parameter":
                 raise KeyError(f"{self.path.name} has no parameter {name!r}")
-            setter, cast = setters[variable.type]
-            setter([variable.valueReference], [cast(value)])
+        set_by_name(slave, self.variables, parameters)
 
     def _loop(self, slave: FMU2Slave, inputs: list[int], samples: np.ndarray,
               motion: ShipMotion, progress: bool | None) -> dict[str, np.ndarray]:

@@ -50,3 +50,18 @@ def rod_tip_mass_frequencies(length: float, mass_per_length: float, axial_stiffn
     """
     roots = tip_mass_roots(mass_per_length * length / tip_mass, count)
     return roots * wave_speed(axial_stiffness, mass_per_length) / (2.0 * math.pi * length)
+
+
+def mass_reflection(frequency: np.ndarray, tip_mass: float, impedance: float) -> np.ndarray:
+    """Reflection coefficient of a tension wave at a point mass M (kg) ending a tether of
+    impedance Z = m·c (N·s/m), at ``frequency`` (Hz), time factor e^{iωt}:
+
+        R(ω) = (iωM − Z)/(iωM + Z),   |R| = 1,   arg R = 2·arctan(Z/(ωM)).
+
+    (A held end reflects tension with R = +1.) Well above Z/M (0.24 Hz for the ROPOS cage
+    at 1730 m) R → 1 with a small phase *lead* 2Z/(ωM): the carrier of a reflected jerk,
+    and so the peak of |dT/dt|, arrives early by the phase delay 2Z/(ω²M) (4.8 ms at
+    4 Hz), while its envelope is late by the group delay 2(M/Z)/(1 + (ωM/Z)²).
+    """
+    omega_mass = 2.0j * math.pi * np.asarray(frequency, dtype=float) * tip_mass
+    return (omega_mass - impedance) / (omega_mass + impedance)
