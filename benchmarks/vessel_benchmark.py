@@ -10,9 +10,10 @@ tension and reading the A-frame and motion outputs every step. ``--duration`` sh
 than 3 h is extrapolated linearly to 3 h (the cost per step does not depend on time).
 The capytaine time is the wall time of the BEM solution stored in the database
 (measured when it was built; ``--fresh`` solves it again, uncached). Goals (issue 4):
-non-linear ≥ 100×, linear ≥ 1000× real time.
+non-linear ≥ 100×, linear ≥ 1000× real time. Wall-clock figures: on a shared machine
+take the best of a few runs (``--repeat``).
 
-    .venv/bin/python benchmarks/vessel_benchmark.py [--duration 600] [--fresh]
+    .venv/bin/python benchmarks/vessel_benchmark.py [--duration 600] [--repeat 3] [--fresh]
 """
 from __future__ import annotations
 
@@ -81,6 +82,7 @@ def main() -> int:
     parser.add_argument("--duration", type=float, default=600.0, help="simulated s per run (default 600)")
     parser.add_argument("--fresh", action="store_true", help="solve the capytaine database again, uncached")
     parser.add_argument("--fmu", type=Path, default=ROOT / "build" / "fmu" / "Vessel.fmu")
+    parser.add_argument("--repeat", type=int, default=1, help="runs of each case; the fastest is reported")
     args = parser.parse_args()
     if args.fresh:
         with tempfile.TemporaryDirectory() as tmp:
@@ -95,7 +97,7 @@ def main() -> int:
     print(f"FMU size: {fmu.stat().st_size / 1e6:.2f} MB ({fmu})")
     note = "" if args.duration >= THREE_HOURS else f" (from {args.duration:g} s, extrapolated to 3 h)"
     for nonlinear in (True, False):
-        r = fmu_run(fmu, args.duration, nonlinear)
+        r = min((fmu_run(fmu, args.duration, nonlinear) for _ in range(max(1, args.repeat))), key=lambda r: r["wall"])
         rtf = r["steps"] * DT / r["wall"]
         print(f"{'non-linear' if nonlinear else 'linear    '} FK: {rtf:7.1f}x real time, "
               f"{1e3 * r['wall'] / r['steps']:.2f} ms per step, 3 h in {THREE_HOURS / rtf / 60:.1f} min{note}; "

@@ -5,8 +5,8 @@ frame at rest: static sinkage and trim under the tether are part of them), tethe
 tension positive pulling the A-frame sheave down, SI units. The physics and its
 conventions are documented in ``models/vessel/vessel_model.py``; this file only maps
 FMI variables onto it. The hull's hydrodynamic database and its parameter defaults
-(mass, G, radii of gyration, A-frame) are the FMU's resources
-(``vessel_database.npz``, ``vessel_defaults.json``, written at build time by
+(mass, G, radii of gyration, A-frame) and its slender members for Morison drag are the
+FMU's resources (``vessel_database.npz``, ``vessel_defaults.json``, written at build time by
 ``models/vessel/hull_build.py``); at run time only NumPy and SciPy are needed. The model
 is (re)built at fmi2ExitInitializationMode from the parameters and the tether tension
 the host has set, in static equilibrium under that tension.
@@ -26,7 +26,7 @@ from fmu_src.slave_support import ProjectSlave as Fmi2Slave
 from models.errors import ModelInputError
 from models.vessel.hydrodb import HydroDatabase
 from models.vessel.vessel_model import VesselModel
-from models.vessel.vessel_params import DATABASE_FILE, VesselParameters, hull_defaults
+from models.vessel.vessel_params import DATABASE_FILE, VesselParameters, hull_defaults, hull_members
 
 _DOFS = (("surge", "m"), ("sway", "m"), ("heave", "m"), ("roll", "rad"), ("pitch", "rad"), ("yaw", "rad"))
 
@@ -49,7 +49,8 @@ class Vessel(Fmi2Slave):
         self.inputs = [0.0]
         self.input("aframe.tether_tension", self.inputs, 0, "N",
                    "Pull of a vertical tether hanging from the A-frame sheave (positive pulls it down)")
-        self.model = VesselModel(self.database, defaults)
+        self.members = hull_members(folder)
+        self.model = VesselModel(self.database, defaults, members=self.members)
         for index, (name, unit) in enumerate(_DOFS):
             self.output(f"motion.{name}", Real, lambda i=index: float(self.model.pose[i]), unit,
                         f"{name.capitalize()} of G from its design position (earth axes, z up; static "
@@ -71,7 +72,7 @@ class Vessel(Fmi2Slave):
         if not math.isfinite(tension):
             self.fail("aframe.tether_tension", f"initial tension is {tension!r}")
         try:
-            self.model = VesselModel(self.database, VesselParameters(**self.values), tension)
+            self.model = VesselModel(self.database, VesselParameters(**self.values), tension, self.members)
         except ModelInputError as err:
             self.fail(err.name, err.problem)
         return True

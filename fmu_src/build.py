@@ -47,7 +47,7 @@ FMUS = {
                    + [f"models/vessel/{m}.py" for m in (
                        "__init__", "checks", "mesh", "kinematics", "waves", "wetted", "hydrostatics",
                        "froude_krylov", "hydrodb", "radiation", "radiation_ss", "equilibrium",
-                       "reference_point", "vessel_params", "vessel_model")],
+                       "reference_point", "morison", "vessel_params", "vessel_model")],
                    packages=("numpy", "scipy"),
                    resources=lambda stage, cache: vessel_resources(stage, cache)),
 }

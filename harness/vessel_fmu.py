@@ -3,6 +3,8 @@
     tethersim vessel-fmu --hull cylinder --radius 5 --draft 10 --output build/fmu/Cylinder.fmu
     tethersim vessel-fmu --mesh hull.stl --cog 0 0 1.2 --gyration 6 20 20 --aframe -30 0 5 \\
         --output build/fmu/MyShip.fmu
+    tethersim vessel-fmu --hull box --length 12 --beam 5 --draft 1.5 \\
+        --member 4,0,-1.5,4,0,-4,0.3,1.0 --output build/fmu/Workboat.fmu
 
 The hull's hydrodynamic database is solved by capytaine at build time (cached in
 build/cache, keyed by the hull settings) and bundled with its parameter defaults (mass,
@@ -11,7 +13,11 @@ G, radii of gyration, A-frame) in the FMU's resources; the FMU's model identifie
 waterline amidships). Defaults of options not given (:func:`hull_spec`): the Wigley is
 the default support ship's; for the cylinder and the box, G at half draft (GM = BM > 0),
 the radii of gyration of the homogeneous solid from keel to deck, and the sheave at the
-stern (x = −radius or −length/2) on the centreline, 2 m above the deck.
+stern (x = −radius or −length/2) on the centreline, 2 m above the deck. Each
+``--member x1,y1,z1,x2,y2,z2,D,Cd`` (repeatable) declares a slender member for Morison
+drag (:mod:`models.vessel.morison`: end points in m, body frame, diameter D in m, drag
+coefficient); they are stored with the parameter defaults, not in the database, so
+changing them does not rerun capytaine.
 """
 from __future__ import annotations
 
@@ -24,6 +30,19 @@ from models.vessel.hull_build import DEFAULT_SHIP, HullSpec
 
 _SHAPES = {"wigley": ("length", "beam", "draft", "freeboard"), "cylinder": ("radius", "draft", "freeboard"),
            "box": ("length", "beam", "draft", "freeboard")}
+
+
+def _member_row(text: str) -> tuple[float, ...]:
+    """``x1,y1,z1,x2,y2,z2,D,Cd`` → 8 floats (argparse type; the values are checked by
+    models.vessel.morison.Member)."""
+    try:
+        row = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not 8 comma-separated numbers x1,y1,z1,x2,y2,z2,D,Cd: {text!r}") from None
+    if len(row) != 8:
+        raise argparse.ArgumentTypeError(f"needs 8 comma-separated numbers x1,y1,z1,x2,y2,z2,D,Cd, "
+                                         f"got {len(row)}: {text!r}")
+    return row
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -44,13 +63,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         default=DEFAULT_SHIP.omega, help="capytaine frequencies [rad/s] (default 0.1 2.5 25)")
     parser.add_argument("--directions", type=int, default=DEFAULT_SHIP.directions,
                         help="wave directions over 360° (default 12)")
+    parser.add_argument("--member", type=_member_row, action="append", metavar="X1,Y1,Z1,X2,Y2,Z2,D,CD",
+                        help="slender member with Morison drag: end points [m, body frame], diameter [m], "
+                             "drag coefficient (repeatable; default none; write --member=-30,... when x1 is negative)")
     parser.add_argument("--output", type=Path, required=True, help="FMU file to write")
 
 
 def hull_spec(args: argparse.Namespace) -> HullSpec:
     """The HullSpec the options describe (ValueError naming a missing/invalid option)."""
     common = dict(mass=args.mass, omega=(args.omega[0], args.omega[1], int(args.omega[2])),
-                  directions=args.directions)
+                  directions=args.directions, members=args.member)
     if args.mesh is not None:
         missing = [f"--{n}" for n in ("cog", "gyration", "aframe") if getattr(args, n) is None]
         if missing:

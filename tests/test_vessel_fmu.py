@@ -3,6 +3,7 @@ variables and units, resources, a fresh-process fmpy run equal to the model itse
 equilibrium under the initial tension, state bit for bit, named errors (issue 4, acceptance 8)."""
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -157,14 +158,19 @@ def test_bad_parameter_and_non_finite_input_fail_naming_them(vessel_fmu, tmp_pat
 def test_vessel_fmu_command_builds_a_cylinder(tmp_path):
     """``tethersim vessel-fmu --hull cylinder --radius 5 --draft 10``: a valid FMU whose
     defaults float the cylinder (mass = ρ·π·R²·T within 0.1 %: the polygon keeps the
-    circle's area) with G at half draft and the sheave at x = −R."""
+    circle's area) with G at half draft and the sheave at x = −R; a ``--member`` is
+    stored with the parameter defaults."""
     from harness.cli import main
     out = tmp_path / "Cylinder.fmu"
-    assert main(["vessel-fmu", "--hull", "cylinder", "--radius", "5", "--draft", "10", "--output", str(out)]) == 0
+    assert main(["vessel-fmu", "--hull", "cylinder", "--radius", "5", "--draft", "10",
+                 "--member=-6,0,-8,-6,0,1,0.4,1.2", "--output", str(out)]) == 0
     proc = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(out)], capture_output=True, text=True)
     assert "No problems found" in proc.stdout, proc.stdout + proc.stderr
     with zipfile.ZipFile(out) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
+        members = json.loads(z.read("resources/vessel_defaults.json"))["members"]
+    assert members == [dict(name="member 1", start=[-6.0, 0.0, -8.0], end=[-6.0, 0.0, 1.0], diameter=0.4,
+                            drag_coefficient=1.2)]
     start = {sv.get("name"): sv.find("Real").get("start") for sv in root.find("ModelVariables")
              if sv.find("Real") is not None and sv.find("Real").get("start") is not None}
     assert float(start["mass"]) == pytest.approx(1025.0 * np.pi * 25.0 * 10.0, rel=1e-3)
@@ -173,7 +179,9 @@ def test_vessel_fmu_command_builds_a_cylinder(tmp_path):
 
 @pytest.mark.parametrize("argv, message", [(["--mesh", "hull.stl"], "--mesh needs --cog, --gyration, --aframe"),
                                            (["--hull", "cylinder", "--draft", "3"], "needs --radius"),
-                                           (["--hull", "box", "--radius", "3"], "--radius do not apply")])
+                                           (["--hull", "box", "--radius", "3"], "--radius do not apply"),
+                                           (["--hull", "box", "--length", "10", "--beam", "5", "--draft", "2",
+                                             "--member", "1,0,-1,1,0,-1,0.3,1"], "member 1: has zero length")])
 def test_vessel_fmu_command_rejects_incomplete_hulls(tmp_path, capsys, argv, message):
     from harness.cli import main
     assert main(["vessel-fmu", *argv, "--output", str(tmp_path / "x.fmu")]) == 2

@@ -13,6 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from scipy import signal
+from scipy.integrate import solve_ivp
 
 from conftest import ROOT
 from models.errors import InputError, ParameterError
@@ -281,6 +282,37 @@ def test_jonswap_record_has_the_target_hs_and_tp(hulls):
     assert 4 * zeta.std() == pytest.approx(3.0, rel=0.03)
     f, s = signal.welch(zeta, fs=2.0, nperseg=1200)
     assert 1 / f[np.argmax(s)] == pytest.approx(9.0, rel=0.05)
+
+
+def test_steps_follow_a_tight_ode_solution(hulls):
+    """The exponential steps (integrator in the module doc: exact for S·y and the wave
+    excitation, second order for the tether, quadratic roll damping etc.) against a tight
+    ODE solution of ẏ = S·y + E·(f(t, y) + Re Σ_j p_j(t) X_j) (linear FK, so no held ΔF),
+    over one 50 ms step and a 0.2 s step split into four: within 1e-7 of the change of the
+    motions and of the radiation states (measured ≤ 3e-8; holding f over the step instead
+    was 7e-7 on the default ship in the benchmark sea)."""
+    db, params = hulls["wigley"]
+    model = VesselModel(db, replace(params, nonlinear=False, wave_kind=2, wave_height=2.0, wave_period=9.0,
+                                    roll_quadratic=1e7))
+    run(model, 3.0, 0.05, 2e5)
+    inject = np.zeros((len(model.state), 6))
+    inject[6:12] = model._inv_mass
+
+    def rates(t, y):
+        return model._system @ y + inject @ (model._forcing(t, y, 2e5, model._correction)
+                                             + model._wave_force(model._x_all, t))
+
+    for dt in (0.05, 0.2):
+        y0, t0 = model.state.copy(), model.time
+        expected = solve_ivp(rates, (t0, t0 + dt), y0, method="DOP853", rtol=1e-13, atol=1e-15).y[:, -1]
+        model.step(dt, 2e5)
+        for block in (slice(0, 12), slice(12, None)):          # motions, radiation states
+            change = expected[block] - y0[block]
+            np.testing.assert_allclose(model.state[block] - y0[block], change, atol=1e-7 * np.abs(change).max(),
+                                       rtol=0)
+    for dt in (0.01, 0.02, 0.03, 0.04):          # a host changing its step: the last 4 propagators kept
+        model.step(dt, 2e5)
+    assert sorted(model._propagators) == [0.01, 0.02, 0.03, 0.04]
 
 
 def test_state_round_trip_is_bit_for_bit(hulls):

@@ -1,4 +1,4 @@
-"""Incident wave field: Horner evaluation, JONSWAP realisation, bad input."""
+"""Incident wave field: lattice Taylor evaluation, JONSWAP realisation, bad input."""
 
 import numpy as np
 import pytest
@@ -27,14 +27,14 @@ def sea():
     return WaveField.jonswap(hs=3.0, tp=9.0, gamma=2.2, direction=np.radians(160.0), seed=7, n_components=120)
 
 
-def test_horner_sums_equal_the_direct_sums(sea):
+def test_lattice_sums_equal_the_direct_sums(sea):
     points = np.random.default_rng(0).uniform([-40, -10, -8], [40, 10, 0], (500, 3))
     zeta, head = brute_force(sea, points, 123.4)
     got_head, got_zeta = sea.pressure_head(points, 123.4)
     np.testing.assert_allclose(got_zeta, zeta, atol=1e-12 * 3.0)
     np.testing.assert_allclose(got_head, head, atol=1e-12 * 10.0)
     np.testing.assert_allclose(sea.elevation(points[:, 0], points[:, 1], 123.4), zeta, atol=1e-12 * 3.0)
-    # a field whose wavenumbers are not equally spaced takes the direct path
+    # wavenumbers need not be equally spaced
     uneven = WaveField(sea.amplitude[::7], sea.omega[::7] * np.linspace(1, 1.1, len(sea.omega[::7])), 0.3,
                        sea.phase[::7])
     zeta, head = brute_force(uneven, points, 5.0)
@@ -60,6 +60,43 @@ def test_jonswap_three_hour_record_has_the_target_hs(sea):
     t = np.arange(0.0, 3 * 3600.0, 0.5)
     zeta = np.array([sea.elevation(0.0, 0.0, ti) for ti in t]).ravel()
     assert 4 * zeta.std() == pytest.approx(3.0, rel=0.005)
+
+
+def direct_series(field, s, depth, c):
+    """Re Σ_j c_j e^{k_j (depth + i s)}, term by term."""
+    return (np.exp(np.multiply.outer(depth + 1j * s, field.k)) @ c).real
+
+
+@pytest.mark.parametrize("tp, points, spread", [
+    (9.0, 5, 80.0),          # fewer than _TAYLOR_POINTS: term by term
+    (9.0, 3000, 80.0),       # a hull: ~36 × 4 nodes
+    (5.0, 3000, 150.0),      # short waves, long span: ~300 × 20 nodes
+    (15.0, 200, 1.0e-3),     # all points within one node
+])
+def test_real_series_equals_the_term_by_term_sum(tp, points, spread):
+    """The lattice Taylor sums (real_series) equal the textbook sum within 1e-12 of Σ a_j,
+    at a single depth (elevations, real arithmetic) and at scattered depths."""
+    field = WaveField.jonswap(hs=4.0, tp=tp, gamma=3.3, direction=0.4, seed=3, n_components=150)
+    rng = np.random.default_rng(1)
+    s = rng.uniform(-spread / 2, spread / 2, points)
+    depth = rng.uniform(-min(spread, 12.0), 0.0, points)
+    c = field.phasors(42.0)
+    scale = field.amplitude.sum()
+    np.testing.assert_allclose(field.real_series(s, depth, c), direct_series(field, s, depth, c), atol=1e-12 * scale)
+    np.testing.assert_allclose(field.real_series(s, 0.0, c), direct_series(field, s, 0.0, c), atol=1e-12 * scale)
+    np.testing.assert_allclose(field.real_series(s, -3.0, c), direct_series(field, s, -3.0, c), atol=1e-12 * scale)
+    same = np.full(points, -2.0)           # an array of equal depths: one row of nodes, complex δ
+    np.testing.assert_allclose(field.real_series(s, same, c), direct_series(field, s, same, c), atol=1e-12 * scale)
+    # shapes are kept
+    grid = s[: points - points % 5].reshape(5, -1)
+    assert field.real_series(grid, 0.0, c).shape == grid.shape
+
+
+def test_phasors_follow_the_time(sea):
+    first = sea.phasors(3.0).copy()
+    np.testing.assert_array_equal(first, sea.amplitude * np.exp(1j * (sea.phase - sea.omega * 3.0)))
+    np.testing.assert_array_equal(sea.phasors(4.0), sea.amplitude * np.exp(1j * (sea.phase - sea.omega * 4.0)))
+    np.testing.assert_array_equal(sea.phasors(3.0), first)
 
 
 @pytest.mark.parametrize("kwargs, word", [

@@ -10,13 +10,14 @@ Run time (NumPy/SciPy only):
 - :mod:`.wetted` — clipping of the placed hull at the free surface, Gauss quadrature
 - :mod:`.hydrostatics` — hydrostatic properties and the 6×6 restoring matrix
 - :mod:`.froude_krylov` — non-linear FK + hydrostatics, and the linear fallback
+- :mod:`.morison` — Morison drag (drag only) on declared slender members
 - :mod:`.hydrodb` — the hydrodynamic database (.npz) reader
 - :mod:`.radiation` — retardation function K(t), Ogilvie's relations
 - :mod:`.radiation_ss` — stable state-space realization of K(t)
 - :mod:`.equilibrium` — static equilibrium (sinkage, heel, trim) under a load
 - :mod:`.reference_point` — moving the linear coefficients to another G
 - :mod:`.vessel_params` — the model's parameters (names, units, checks, hull defaults)
-- :mod:`.vessel_model` — the time-domain model (Cummins, RK4), what Vessel.fmu runs
+- :mod:`.vessel_model` — the time-domain model (Cummins, exact linear step), what Vessel.fmu runs
 
 Build time: :mod:`.mesh_io` (mesh files; meshio for STL & co.),
 :mod:`.hydrodb_build` (capytaine, the only module importing it) and

@@ -10,6 +10,9 @@ polygons are area-preserving (thesis eq. 12). Body frame, m: centre of the
 ring on the z axis, corner 0 on the +x axis, corners counter-clockwise seen
 from above; pontoon from z = -draft to -draft + pontoon_height, columns up to
 z = +freeboard, closed by flat caps (the deck is not modelled, as in §4.3.1).
+
+:func:`members` declares the same columns and pontoons as slender members for Morison
+drag (:mod:`models.vessel.morison`), the semisub's default.
 """
 
 from __future__ import annotations
@@ -18,8 +21,19 @@ import numpy as np
 
 from . import checks
 from .mesh import Mesh
+from .morison import Member
 from .patches import (area_preserving_radius, as_patch, assemble, disk, grid_patch, ring_between,
                       stitch, walls, waterline_levels)
+
+
+COLUMN_DRAG = 1.0    # C_D of the circular columns (rough cylinder, post-critical Reynolds number)
+PONTOON_DRAG = 2.0   # C_D of the sharp-edged rectangular pontoons (flat-plate-like across the wide face)
+
+
+def _ring(n_corners, ring_radius):
+    """(n, 2) corner-column axes, corner 0 on +x, counter-clockwise."""
+    phi = 2 * np.pi * np.arange(n_corners) / n_corners
+    return ring_radius * np.column_stack([np.cos(phi), np.sin(phi)])
 
 
 def _rot90(u):
@@ -122,8 +136,7 @@ def semisub(n_corners: int = 3, ring_radius: float = 35.0, pontoon_width: float 
         checks.positive(mid_column_radius=mid_column_radius)
     w = pontoon_width
     n_across = max(2, int(np.ceil(w / panel_size)))
-    phi = 2 * np.pi * np.arange(n_corners) / n_corners
-    V = ring_radius * np.column_stack([np.cos(phi), np.sin(phi)])
+    V = _ring(n_corners, ring_radius)
     U = np.roll(V, -1, axis=0) - V
     side = np.linalg.norm(U[0])
     U /= side
@@ -167,3 +180,29 @@ def semisub(n_corners: int = 3, ring_radius: float = 35.0, pontoon_width: float 
     for cap in caps:
         patches += [walls(cap, col_levels), as_patch(cap, freeboard)]
     return assemble(patches)
+
+
+def members(n_corners: int = 3, ring_radius: float = 35.0, pontoon_width: float = 12.0,
+            pontoon_height: float = 7.0, draft: float = 18.0, corner_column_radius: float = 5.0,
+            mid_column_radius: float | None = 2.5, freeboard: float = 8.0,
+            panel_size: float = 2.5) -> tuple[Member, ...]:
+    """The Morison members of :func:`semisub` with the same arguments (m): each column
+    an upright cylinder on its axis from the pontoon top to the cap, D = its diameter,
+    C_D = :data:`COLUMN_DRAG`; each pontoon leg a horizontal member on the ring's
+    centreline polygon at mid-height from column axis to column axis, D = the pontoon
+    width (the face a vertical flow sees, the one that matters for heave, roll and pitch
+    damping; it overstates the horizontal drag by width / height), C_D =
+    :data:`PONTOON_DRAG`. ``panel_size`` only keeps the signature of :func:`semisub`."""
+    V = _ring(n_corners, ring_radius)
+    z_top, z_mid = -draft + pontoon_height, -draft + 0.5 * pontoon_height
+    out = []
+    for k in range(n_corners):
+        a, b = V[k], V[(k + 1) % n_corners]
+        out.append(Member(f"pontoon {k + 1}", (*a, z_mid), (*b, z_mid), pontoon_width, PONTOON_DRAG))
+        out.append(Member(f"corner column {k + 1}", (*a, z_top), (*a, freeboard), 2 * corner_column_radius,
+                          COLUMN_DRAG))
+        if mid_column_radius:
+            m = 0.5 * (a + b)
+            out.append(Member(f"mid column {k + 1}", (*m, z_top), (*m, freeboard), 2 * mid_column_radius,
+                              COLUMN_DRAG))
+    return tuple(out)

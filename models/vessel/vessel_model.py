@@ -3,7 +3,7 @@
 Rigid body, 6 dof, state x = pose (translation of G, Z-Y-X Euler angles about G;
 :mod:`models.vessel.kinematics`), velocity ẋ and the radiation states z:
 
-    (M + A∞) ẍ = F_hs+FK(x, t) + F_D(t) − C_r z + F_roll(ẋ) + F_moor(x) + F_tether(x) − m g e_z
+    (M + A∞) ẍ = F_hs+FK(x, t) + F_D(t) − C_r z + F_roll(ẋ) + F_drag(x, ẋ, t) + F_moor(x) + F_tether(x) − m g e_z
     ż = A_r z + B_r ẋ                      (C_r z ≈ ∫₀ᵗ K(t−τ) ẋ(τ) dτ)
 
 Earth axes, forces about G, SI units, z up. A∞ stays on the left (no lagged
@@ -23,31 +23,58 @@ vessel's G by :mod:`models.vessel.reference_point`):
 * radiation — the stable ERA state-space fit (:mod:`models.vessel.radiation_ss`, ≤ 36
   states from 40 s of kernel sampled every 0.25 s) of K(t) = (2/π)∫B(ω)cos ωt dω
   (:mod:`models.vessel.radiation`): a fixed number of ODE states instead of a 40 s
-  velocity history, integrated with the rigid body (same RK4 stages).
+  velocity history, integrated with the rigid body (part of S below).
 * waves — :class:`WaveField` of the ``wave.*`` parameters; the same field drives the
   non-linear FK pressure, the linear FK and the diffraction. Every wave component must
   lie within the database's frequencies (else ParameterError naming ``wave.period``;
   JONSWAP spans 0.5–3 ω_p).
 * F_roll = −b₁ṗ − b₂|ṗ|ṗ (roll moment, from decay-test coefficients).
+* F_drag: Morison drag (drag only; inertia is in the panel solution) on the hull's
+  declared slender members (:mod:`models.vessel.morison`), wetted to the instantaneous
+  free surface with Wheeler-stretched kinematics when ``hydro.nonlinear``, else below
+  z = 0; evaluated at the start and at the predicted end of every internal step (see
+  the integrator); ``morison.enabled`` false or no members: none (and no cost).
 * F_moor = −(k_x x, k_y y, 0, 0, 0, k_ψ ψ): soft horizontal springs about the start.
 * F_tether: a vertical pull −T e_z at the A-frame sheave (T > 0 pulls it down), with
   its moment (R·r_A) × F about G; T is held over each communication step.
 
-Integrator: classical fixed-step RK4 with internal steps h ≤ ``solver.max_step``
-(communication steps are split into equal sub-steps). Why: it is self-starting (no
+Integrator: exact for the linear part, second order for the rest, internal steps h ≤
+``solver.max_step`` (communication steps are split into equal sub-steps). Write the
+equations as ẏ = S·y + E·(F_w(t) + f), y = (x, ẋ, z): S holds the springs (hydrostatic +
+moorings), the radiation states and the linear roll damping, E = (0, (M+A∞)⁻¹, 0),
+F_w = Re Σ_j p_j(t) X_j the linear wave excitation (X_j: FK + diffraction per unit
+amplitude, p_j = a_j e^{i(ε_j − ω_j t)}) and f the rest (weight and buoyancy at rest, ΔF
+below, the tether, the quadratic roll damping, Morison drag). Over a step F_w is a sum of
+known sinusoids, integrated exactly, and f is taken linear in time between its value f₀
+at the start and f₁ at the end of a predictor that holds f₀ (the exponential
+Runge-Kutta scheme ETD2RK of Cox & Matthews 2002):
+
+    y* = Φ·y + Γ·f₀ + Re(W·p(t)),   y(t + h) = y* + Γ₁·(f(t + h, y*) − f₀)
+    Φ = e^{Sh}, Γ = ∫₀ʰ e^{Sτ}dτ E, Γ₁ = ∫₀ʰ e^{S(h−τ)}(τ/h)dτ E,
+    W_j = ∫₀ʰ e^{S(h−τ)} e^{−iω_j τ}dτ E X_j        (computed once per h: :meth:`_propagator`)
+
+Why: five small matrix-vector products and two evaluations of f per step instead of
+four RK stages (the linear model's cost per step is Python overhead, not arithmetic:
+through fmpy 146 → 53 µs per step measured); the linear part, which
+carries the stiff restoring and the radiation memory, is exact and unconditionally
+stable (Φ's eigenvalues are e^{λh}, |·| < 1 for the stable S), so the natural periods,
+damping and RAOs of the database are reproduced at any h; it is self-starting (no
 derivative history, so the FMU state is just (t, x, ẋ, z) and the communication step
-may change at will, which the Adams-Bashforth-Moulton scheme MOTSIM used would not
-allow without a restart), 4th order, and its stability region (|λh| ≲ 2.8) covers the
-linear system's eigenvalues with a wide margin (default ship: |λ| ≤ 5.6 rad/s, radiation
-states included, so |λh| ≤ 0.3 at h = 50 ms).
+may change at will, which the Adams-Bashforth-Moulton scheme MOTSIM used would not allow
+without a restart). f is small next to the linear terms and varies at wave frequencies
+(the tether's moment changes with the angles only), so a second-order rule for it
+costs little: over 300 s of the benchmark sea (default ship, linear FK) the A-frame
+heave at h = 50 ms is within 1·10⁻⁶ m of the same scheme at h = 5 ms (RK4 at 50 ms was
+5·10⁻⁷ m from RK4 at 5 ms). The quadratic roll damping enters explicitly: it needs
+b₂|ṗ|h ≪ I₄₄ + A₄₄ (10⁻³ in the decay test).
 
 Non-linear FK cost: the pressure integration is ~100× dearer than the rest, so it is
 split as F_NL = F_lin + ΔF with the linear part F_lin (buoyancy at rest − C x + linear
-FK) evaluated at every RK stage and the correction ΔF = F_NL − F_lin evaluated once per
-sub-step, at its start (and reused for the end-of-step acceleration output). ΔF is
-second order in the motions and the wave steepness and varies at wave frequencies, so
-holding it over h = 50 ms (≤ 1/120 of a 6 s period) costs little accuracy, while the
-stiff linear part keeps RK4's accuracy and stability.
+FK) in S and F_w, and the correction ΔF = F_NL − F_lin evaluated once per sub-step, at
+its end, and held over the next (in f₀ and f₁ alike; reused for the end-of-step
+acceleration output). ΔF is second order in the motions and the wave steepness and
+varies at wave frequencies, so holding it over h = 50 ms (≤ 1/120 of a 6 s period)
+costs little accuracy.
 
 The model starts in static equilibrium (:func:`static_equilibrium`) under the tether
 tension given at construction, with its own hydrostatics (non-linear or linear), plus
@@ -58,6 +85,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg import expm
 
 from models.errors import InputError, ParameterError
 
@@ -66,6 +94,7 @@ from .froude_krylov import LinearFroudeKrylov, NonlinearFroudeKrylov
 from .hydrodb import HydroDatabase
 from .hydrostatics import hydrostatics
 from .kinematics import rotation_matrix
+from .morison import MorisonDrag
 from .radiation import retardation_function
 from .radiation_ss import fit_state_space
 from .reference_point import motion_transform, shift_force, shift_matrix
@@ -76,6 +105,7 @@ MEMORY = 40.0          # s, length of K(t) fitted (the kernels have decayed by t
 KERNEL_STEP = 0.05     # s, K(t) grid
 FIT_STEP = 0.25        # s, ERA sample interval
 FIT_ORDER = 36         # radiation states at most
+_PROPAGATORS = 4       # step sizes whose exact propagators are kept
 
 
 def wave_field(params: VesselParameters, g: float) -> WaveField:
@@ -144,9 +174,12 @@ class LinearHydrodynamics:
 
 class VesselModel:
     """The vessel in the time domain (module doc). ``tension`` (N): the tether pull at
-    the start, for the initial equilibrium. Raises ParameterError naming the parameter."""
+    the start, for the initial equilibrium; ``members``: the hull's slender members
+    (:class:`~models.vessel.morison.Member`) for Morison drag. Raises ParameterError
+    naming the parameter."""
 
-    def __init__(self, db: HydroDatabase, params: VesselParameters | None = None, tension: float = 0.0):
+    def __init__(self, db: HydroDatabase, params: VesselParameters | None = None, tension: float = 0.0,
+                 members=()):
         params = VesselParameters() if params is None else params
         params.validate()
         self.params = params
@@ -154,15 +187,16 @@ class VesselModel:
         self.cog = lin.cog
         self.waves = wave_field(params, db.g)
         self._x_fk, self._x_all = self._wave_coefficients(lin, self.waves)
-        self._phase = self.waves.phase
         fk_rest = LinearFroudeKrylov(lin.hydrostatics, lin.froude_krylov)
         self._buoyancy = fk_rest.rest
         self._rest = fk_rest.rest + np.array([0.0, 0.0, -params.mass * db.g, 0.0, 0.0, 0.0])
         self._c_hs = lin.hydrostatics.restoring_matrix()
         self._inv_mass = np.linalg.inv(lin.mass_matrix + lin.added_mass_inf)
         self._system = self._linear_system(*lin.radiation_state_space())
-        self._wave_memo = (math.nan, np.zeros(6))
+        self._propagators: dict[float, tuple[np.ndarray, ...]] = {}
         self._arm = np.array([params.aframe_x, params.aframe_y, params.aframe_z]) - self.cog
+        self.morison = (MorisonDrag(members, self.cog, db.rho, params.nonlinear)
+                        if members and params.morison_enabled else None)
         self.nonlinear = NonlinearFroudeKrylov(db.hull(), self.cog, db.rho, db.g) if params.nonlinear else None
         tension = self._check_tension(tension, 0.0)
         statics = self.nonlinear if params.nonlinear else fk_rest
@@ -195,8 +229,9 @@ class VesselModel:
     # ------------------------------------------------------------------ forces
     def tether_force(self, pose: np.ndarray, tension: float) -> np.ndarray:
         """(6,) vertical pull −T e_z at the sheave and its moment about G (N, N·m)."""
-        cr, sr, cp, sp = math.cos(pose[3]), math.sin(pose[3]), math.cos(pose[4]), math.sin(pose[4])
-        cy, sy = math.cos(pose[5]), math.sin(pose[5])
+        roll, pitch, yaw = pose[3:6].tolist()
+        cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+        cy, sy = math.cos(yaw), math.sin(yaw)
         ax, ay, az = self._arm                  # x, y of R·r_A (R: kinematics.rotation_matrix)
         rx = cy * cp * ax + (cy * sp * sr - sy * cr) * ay + (cy * sp * cr + sy * sr) * az
         ry = sy * cp * ax + (sy * sp * sr + cy * cr) * ay + (sy * sp * cr - cy * sr) * az
@@ -216,17 +251,10 @@ class VesselModel:
         return s
 
     def _wave_force(self, table: np.ndarray, t: float) -> np.ndarray:
+        """Re Σ_j a_j e^{i(ε_j − ω_j t)} X_j of a (n_components, 6) table X (N, N·m)."""
         if not len(table):
             return np.zeros(6)
-        phasor = self.waves.amplitude * np.exp(1j * (self._phase - self.waves.omega * t))
-        return (phasor @ table).real
-
-    def _excitation(self, t: float) -> np.ndarray:
-        """FK + diffraction of the linear part at t, remembered for the next call at the
-        same t (RK4 calls twice at t + h/2, and at t + h for the step's end and the next)."""
-        if t != self._wave_memo[0]:
-            self._wave_memo = (t, self._wave_force(self._x_all, t))
-        return self._wave_memo[1]
+        return (self.waves.phasors(t) @ table).real
 
     def _nonlinear_correction(self, t: float, pose: np.ndarray) -> np.ndarray:
         """ΔF = F_NL − (buoyancy at rest − C_hs x + linear FK) at (t, pose); 0 when linear."""
@@ -235,12 +263,50 @@ class VesselModel:
         linear = self._buoyancy - self._c_hs @ pose + self._wave_force(self._x_fk, t)
         return self.nonlinear.force(pose, t, self.waves) - linear
 
+    def _forcing(self, t: float, y: np.ndarray, tension: float, correction: np.ndarray) -> np.ndarray:
+        """(6,) f of the integrator (module doc), the forces outside S·y and the linear wave
+        excitation: rest (weight and buoyancy at rest), ΔF, tether, quadratic roll damping
+        and Morison drag at (t, y) (N, N·m, about G)."""
+        f = self._rest + correction + self.tether_force(y[:6], tension)
+        if self.params.roll_quadratic:
+            roll_rate = float(y[9])
+            f[3] -= self.params.roll_quadratic * abs(roll_rate) * roll_rate
+        if self.morison is not None:
+            f += self.morison.force(y[:6], y[6:12], t, self.waves)
+        return f
+
     def _rates(self, t: float, y: np.ndarray, tension: float, correction: np.ndarray) -> np.ndarray:
-        f = self._rest + self._excitation(t) + correction + self.tether_force(y[:6], tension)
-        f[3] -= self.params.roll_quadratic * abs(y[9]) * y[9]
         rates = self._system @ y
-        rates[6:12] += self._inv_mass @ f
+        rates[6:12] += self._inv_mass @ (self._forcing(t, y, tension, correction) + self._wave_force(self._x_all, t))
         return rates
+
+    def _propagator(self, h: float) -> tuple[np.ndarray, ...]:
+        """Exact step h of ẏ = S·y + E·(f₀ + (f₁ − f₀)τ/h + Re Σ_j p_j(t₀) e^{−iω_j τ} X_j),
+        τ = t − t₀, E = (0, (M+A∞)⁻¹, 0): y(t₀ + h) = Φ·y(t₀) + Γ·f₀ + Γ₁·(f₁ − f₀) +
+        Re(W·p(t₀)) with Φ = e^{Sh}, Γ = ∫₀ʰ e^{Sτ} dτ E and Γ₁ = ∫₀ʰ e^{S(h−τ)} (τ/h) dτ E
+        (blocks of the exponential of [[S, E, 0], [0, 0, I], [0, 0, 0]]·h, Van Loan 1978),
+        W_j = ∫₀ʰ e^{S(h−τ)} e^{−iω_j τ} dτ E X_j = (S + iω_j)⁻¹ (Φ − e^{−iω_j h}) E X_j
+        (S + iω_j is regular: S has no undamped mode at a wave frequency). Once per h (the
+        last ``_PROPAGATORS`` kept); returns Φ, Γ, Γ₁, Re W, Im W."""
+        if h not in self._propagators:
+            if len(self._propagators) >= _PROPAGATORS:
+                self._propagators.pop(next(iter(self._propagators)))
+            n = len(self._system)
+            inject = np.zeros((n, 6))
+            inject[6:12] = self._inv_mass
+            block = np.zeros((n + 12, n + 12))
+            block[:n, :n], block[:n, n:n + 6], block[n:n + 6, n + 6:] = self._system, inject, np.eye(6)
+            exact = expm(block * h)
+            phi, omega = exact[:n, :n], self.waves.omega
+            shifted = self._system + 1j * omega[:, None, None] * np.eye(n)
+            forced = (phi - np.exp(-1j * omega * h)[:, None, None] * np.eye(n)) @ (inject @ self._x_all.T).T[:, :, None]
+            response = np.linalg.solve(shifted, forced)[:, :, 0].T
+            # real and imaginary parts apart: Re(W·p) as two real products, each small
+            # enough for OpenBLAS to stay on one thread (a threaded complex product of
+            # this size was measured 100× slower on a loaded host)
+            self._propagators[h] = (phi, exact[:n, n:n + 6], exact[:n, n + 6:] / h,
+                                    np.ascontiguousarray(response.real), np.ascontiguousarray(response.imag))
+        return self._propagators[h]
 
     # -------------------------------------------------------------------- step
     @staticmethod
@@ -256,14 +322,14 @@ class VesselModel:
             raise InputError("step_size", f"must be a finite number > 0, got {dt!r}")
         n = max(1, math.ceil(dt / self.params.max_step - 1e-9))
         h = dt / n
+        phi, gamma, ramp, w_real, w_imag = self._propagator(h)
         t0, y, corr = self.time, self.state, self._correction
         for k in range(n):
             t = t0 + k * h
-            k1 = self._rates(t, y, tension, corr)
-            k2 = self._rates(t + h / 2, y + h / 2 * k1, tension, corr)
-            k3 = self._rates(t + h / 2, y + h / 2 * k2, tension, corr)
-            k4 = self._rates(t + h, y + h * k3, tension, corr)
-            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            p = self.waves.phasors(t)
+            start = self._forcing(t, y, tension, corr)
+            predicted = phi @ y + gamma @ start + (w_real @ p.real - w_imag @ p.imag)
+            y = predicted + ramp @ (self._forcing(t + h, predicted, tension, corr) - start)
             corr = self._nonlinear_correction(t + h, y[:6])
         self.time, self.state, self._correction = t0 + dt, y, corr
         self._finish_step(tension)
@@ -299,8 +365,9 @@ class VesselModel:
 
     @property
     def wave_elevation(self) -> float:
-        """Incident-wave elevation ζ at the earth origin (the vessel's mean origin), m."""
-        return float(self.waves.elevation(0.0, 0.0, self.time))
+        """Incident-wave elevation ζ at the earth origin (the vessel's mean origin), m:
+        Re Σ_j a_j e^{i(ε_j − ω_j t)}, from the phasors the step has already formed."""
+        return float(self.waves.phasors(self.time).real.sum())
 
     # ------------------------------------------------------------------- state
     def get_state(self) -> dict[str, np.ndarray]:

@@ -9,7 +9,8 @@ on the calm waterline amidships (:mod:`models.vessel.kinematics`).
 
 Hull-specific defaults (mass, G, radii of gyration, A-frame) of another hull are set by
 ``dataclasses.replace`` from the values stored with its database
-(:mod:`models.vessel.hull_build`).
+(:mod:`models.vessel.hull_build`); its slender members for Morison drag
+(:mod:`models.vessel.morison`) are stored there too (:func:`hull_members`).
 """
 from __future__ import annotations
 
@@ -19,6 +20,8 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 from models.errors import ParameterError
+
+from .morison import Member
 
 DATABASE_FILE = "vessel_database.npz"   # resources of Vessel.fmu (models.vessel.hull_build)
 DEFAULTS_FILE = "vessel_defaults.json"
@@ -64,6 +67,9 @@ class VesselParameters:
                             0.0, minimum=0.0)
     roll_quadratic: float = _p("damping.roll_quadratic", "kg.m2",
                                "Quadratic roll damping b2, N.m.s2/rad2 (moment -b2*|p|*p)", 0.0, minimum=0.0)
+    morison_enabled: bool = _p("morison.enabled", "",
+                               "true: Morison drag (drag only) on the hull's declared slender members, if it "
+                               "has any (the default ship has none); false: no member drag", True)
     surge_stiffness: float = _p("mooring.surge_stiffness", "N/m", "Horizontal mooring spring in surge", 0.0,
                                 minimum=0.0)
     sway_stiffness: float = _p("mooring.sway_stiffness", "N/m", "Horizontal mooring spring in sway", 0.0,
@@ -74,7 +80,7 @@ class VesselParameters:
     initial_roll: float = _p("initial.roll", "rad", "Roll offset from equilibrium at t = 0", 0.0)
     initial_pitch: float = _p("initial.pitch", "rad", "Pitch offset from equilibrium at t = 0", 0.0)
     max_step: float = _p("solver.max_step", "s",
-                         "Largest internal RK4 step; communication steps are divided to fit", 0.05,
+                         "Largest internal step; communication steps are divided to fit", 0.05,
                          positive=True)
 
     def validate(self) -> None:
@@ -98,6 +104,13 @@ class VesselParameters:
         if self.wave_kind != 0 and not self.wave_height > 0.0:
             raise ParameterError("wave.height", f"must be > 0 with waves (wave.kind = {self.wave_kind}), "
                                                 f"got {self.wave_height!r}")
+
+
+def hull_members(folder) -> tuple[Member, ...]:
+    """The hull's slender members (:mod:`models.vessel.morison`) stored in
+    ``folder/DEFAULTS_FILE``; none if it declares none."""
+    rows = json.loads((Path(folder) / DEFAULTS_FILE).read_text()).get("members", [])
+    return tuple(Member(**row) for row in rows)
 
 
 def hull_defaults(folder) -> VesselParameters:

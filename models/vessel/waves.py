@@ -31,23 +31,27 @@ it gives a mean downward (sinkage) force on a submerged bottom.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import checks
 
 
-_HORNER_MIN = 4   # components from which equally spaced wavenumbers are summed by Horner's rule
+_MIN_COMPONENTS = 4   # fewest JONSWAP components
+_TAYLOR_POINTS = 16   # fewest points summed by Taylor series about lattice nodes (fewer: term by term)
+_TAYLOR_ORDER = 16    # order M of those series
+_TAYLOR_REACH = 0.5   # k_max·r, 2r the lattice spacing
+_NODE_BATCH = 4       # lattice nodes per matrix product of the Taylor table
 
 
 class WaveField:
     """Long-crested sum of deep-water Airy components (see module doc).
 
     amplitude, omega, phase: arrays of equal length (m, rad/s, rad);
-    direction: β (rad). When the wavenumbers are equally spaced (as
-    :meth:`jonswap` makes them) the sums Σ c_j e^{k_j u} are evaluated by
-    Horner's rule in q = e^{Δk·u}: one complex multiply-add per component and
-    point instead of a cosine and an exponential, ~9× faster for 100
-    components."""
+    direction: β (rad). The sums Σ c_j e^{k_j u} over many points are
+    evaluated by Taylor series about the nodes of a lattice (:meth:`real_series`):
+    a few dozen nodes × components instead of points × components."""
 
     def __init__(self, amplitude, omega, direction: float, phase=0.0, g: float = 9.81):
         a = np.atleast_1d(checks.finite("wave amplitude", amplitude))
@@ -60,9 +64,13 @@ class WaveField:
         self.amplitude, self.omega, self.phase = (np.array(v, float) for v in (a, w, e))
         self.g = g
         self.k = self.omega ** 2 / g
-        dk = np.diff(self.k)
-        self._horner = len(self.k) >= _HORNER_MIN and np.allclose(dk, dk[0], rtol=1e-9, atol=0.0)
+        self._reach = _TAYLOR_REACH / self.k.max() if self.k.size else 0.0
+        self._node_shift = np.exp(2j * self._reach * self.k)
+        orders = np.arange(_TAYLOR_ORDER + 1)
+        self._taylor = self.k[:, None] ** orders / np.cumprod(np.maximum(orders, 1))
+        self._i_powers = 1j ** orders
         self._cos, self._sin = np.cos(self.direction), np.sin(self.direction)
+        self._phasor_time, self._phasor_values = math.nan, np.zeros(0, complex)
 
     @classmethod
     def regular(cls, height: float, period: float, direction: float, phase: float = 0.0, g: float = 9.81):
@@ -85,11 +93,11 @@ class WaveField:
         below ω_p and 0.09 above, on ``band`` × ω_p, scaled so that Σ a_j²/2 =
         Hs²/16 exactly. Components sit at the centres of ``n_components``
         equal wavenumber bins (a_j = √(2 S(ω_j) Δω_j), Δω_j = g Δk / 2ω_j): the
-        record never repeats (the ω_j are incommensurate) and the sums run by
-        Horner's rule. Phases uniform on [0, 2π) from ``numpy.random.default_rng(seed)``."""
+        record never repeats (the ω_j are incommensurate). Phases uniform on
+        [0, 2π) from ``numpy.random.default_rng(seed)``."""
         checks.positive(hs=hs, tp=tp, gamma=gamma, g=g)
-        if int(n_components) != n_components or n_components < _HORNER_MIN:
-            raise ValueError(f"n_components must be an integer >= {_HORNER_MIN}, got {n_components!r}")
+        if int(n_components) != n_components or n_components < _MIN_COMPONENTS:
+            raise ValueError(f"n_components must be an integer >= {_MIN_COMPONENTS}, got {n_components!r}")
         lo, hi = band
         if not 0 < lo < 1 < hi:
             raise ValueError(f"band must bracket the peak as (lo < 1 < hi) × ω_p, got {band!r}")
@@ -105,23 +113,78 @@ class WaveField:
         phase = np.random.default_rng(seed).uniform(0.0, 2 * np.pi, n_components)
         return cls(a, w, direction, phase, g)
 
+    def phasors(self, t: float) -> np.ndarray:
+        """(n,) complex a_j e^{i(ε_j − ω_j t)} (m) of the components at time t (s); the
+        last time's array is kept and returned again for the same t (a time step asks
+        for it several times), so it must not be modified."""
+        if t != self._phasor_time:
+            self._phasor_time, self._phasor_values = t, self.amplitude * np.exp(1j * (self.phase - self.omega * t))
+        return self._phasor_values
+
+    def real_series(self, s: np.ndarray, depth, coefficients: np.ndarray) -> np.ndarray:
+        """Re Σ_j c_j e^{k_j u}, u = depth + i·s, at points of along-wave coordinate ``s``
+        (m, array) and ``depth`` (m, ≤ 0; a number, or an array like ``s``), for
+        per-component ``coefficients`` c_j (e.g. :meth:`phasors`).
+
+        F(u) = Σ c_j e^{k_j u} is entire, so about a node u_g it is its Taylor series
+        Σ_m F⁽ᵐ⁾(u_g) δ^m/m!, δ = u − u_g, F⁽ᵐ⁾(u_g) = Σ_j c_j k_j^m e^{k_j u_g}. The
+        nodes form a square lattice of spacing 2r (r = ``_TAYLOR_REACH``/k_max) over the
+        points' bounding box in (depth, s), one row for a single depth (elevations), so
+        |δ| ≤ √2·r, and the series of order M = ``_TAYLOR_ORDER`` is truncated below
+        Σ|c_j| (√2·0.5)^(M+1)/(M+1)! e^(√2·0.5) = 1.5·10⁻¹⁷ Σ|c_j|: round-off level
+        (the terms are bounded by Σ|c_j| e^{k_max r}(k_max|δ|)^m/m!, so there is no
+        cancellation). Cost: nodes × components × (M + 1) for the table — a hull of
+        length L at depths down to D has ~(L/2r)(D/2r + 1) nodes, a few dozen to a few
+        hundred — then M complex multiply-adds per point (real ones for a single depth,
+        δ = i·δ_s: Re Σ F⁽ᵐ⁾ i^m δ_s^m/m!), instead of a sum over all components at
+        every point. Fewer than ``_TAYLOR_POINTS`` points: term by term."""
+        s = np.asarray(s, float)
+        if s.size < _TAYLOR_POINTS or not self.k.size:
+            return (np.exp(np.multiply.outer(depth + 1j * s, self.k)) @ coefficients).real
+        flat, spacing = s.ravel(), 2 * self._reach
+        s_lo = flat.min()
+        columns = max(1, math.ceil((flat.max() - s_lo) / spacing))
+        node = np.minimum(((flat - s_lo) / spacing).astype(np.intp), columns - 1)
+        delta = flat - (s_lo + self._reach) - spacing * node
+        if np.ndim(depth):
+            d = np.ravel(depth)
+            d_lo = d.min()
+            rows = max(1, math.ceil((d.max() - d_lo) / spacing))
+            row = np.minimum(((d - d_lo) / spacing).astype(np.intp), rows - 1)
+            delta = (d - (d_lo + self._reach) - spacing * row) + 1j * delta
+            levels = d_lo + self._reach + spacing * np.arange(rows)
+        else:
+            row, rows, levels = 0, 1, np.array([float(depth)])
+        padded = -(-columns // _NODE_BATCH) * _NODE_BATCH
+        along = np.empty((padded, self.k.size), complex)     # c_j e^{ik_j s_b}, by doubling in b
+        along[0] = coefficients * np.exp(1j * self.k * (s_lo + self._reach))
+        width, shift = 1, self._node_shift
+        while width < padded:                                # along[w:2w] = along[:w] · e^{ik_j·2rw}
+            more = min(width, padded - width)
+            np.multiply(along[:more], shift, out=along[width:width + more])
+            width, shift = 2 * width, shift * shift
+        nodes = np.exp(np.multiply.outer(levels, self.k))[:, None, :] * along    # (rows, columns, n)
+        # a stack of small products: each stays below OpenBLAS's threading threshold
+        # (its threads oversubscribe a loaded host: measured 40× slower than one thread)
+        table = (nodes.reshape(-1, _NODE_BATCH, self.k.size) @ self._taylor).reshape(rows * padded, -1).T
+        if rows == 1 and not np.ndim(depth):                 # δ = i·δ_s: real arithmetic
+            table = (table * self._i_powers[:, None]).real
+        table = table[:, row * padded + node]                # (M + 1, points)
+        total = table[-1].copy()
+        for m in range(_TAYLOR_ORDER - 1, -1, -1):
+            total *= delta
+            total += table[m]
+        return total.real.reshape(s.shape)
+
     def _series(self, s: np.ndarray, decay, t: float) -> np.ndarray:
         """Σ_j a_j e^{k_j·decay} cos(k_j s − ω_j t + ε_j) at every point (decay: m, ≤ 0)."""
         if self.k.size == 0:
             return np.zeros(np.shape(s))
-        if self._horner:
-            c = self.amplitude * np.exp(1j * (self.phase - self.omega * t))
-            u = decay + 1j * s
-            return (np.exp(self.k[0] * u) * np.polyval(c[::-1], np.exp((self.k[1] - self.k[0]) * u))).real
-        terms = self.amplitude * np.cos(np.multiply.outer(s, self.k) + (self.phase - self.omega * t))
-        if np.ndim(decay):
-            terms = terms * np.exp(np.multiply.outer(decay, self.k))
-        return terms.sum(axis=-1)
+        return self.real_series(s, decay, self.phasors(t))
 
     def elevation(self, x, y, t: float) -> np.ndarray:
         """ζ (m) at earth-frame points (x, y) (any equal shapes) at time t (s)."""
-        s = np.asarray(x, float) * self._cos + np.asarray(y, float) * self._sin
-        return self._series(s, 0.0, t)
+        return self._series(np.asarray(x, float) * self._cos + np.asarray(y, float) * self._sin, 0.0, t)
 
     def pressure_head(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Pressure over ρg (m) at earth-frame ``points`` (n, 3), Wheeler-stretched
@@ -130,3 +193,20 @@ class WaveField:
         s = x * self._cos + y * self._sin
         zeta = self._series(s, 0.0, t)
         return -z + self._series(s, z - zeta, t), zeta
+
+    def particle_velocity(self, points: np.ndarray, surface, t: float) -> np.ndarray:
+        """(n, 3) water velocity (m/s, earth axes) at earth-frame ``points`` (n, 3) at t:
+        the Airy orbital velocity ∇φ of φ = Σ (g a_j/ω_j) e^{k_j z} sin θ_j,
+
+            u = Σ a_j ω_j e^{k_j (z − surface)} (cos θ_j cos β, cos θ_j sin β, sin θ_j),
+
+        with the depth measured below ``surface`` (m, scalar or one per point): 0 gives
+        linear Airy kinematics (valid for z ≤ 0), the local ζ Wheeler stretching (valid
+        for z ≤ ζ, the stretching of :meth:`pressure_head`). Both sums by
+        :meth:`real_series` (the vertical one as Re Σ −i c_j e^{k_j u})."""
+        x, y, z = points.T
+        s = x * self._cos + y * self._sin
+        c = self.omega * self.phasors(t)
+        depth = z - surface
+        along = self.real_series(s, depth, c)
+        return np.column_stack([along * self._cos, along * self._sin, self.real_series(s, depth, -1j * c)])
