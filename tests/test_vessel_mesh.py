@@ -166,3 +166,17 @@ def test_import_stl_via_meshio(tmp_path, box_mesh):
         load_mesh(tmp_path / "open.stl")
     with pytest.raises(FileNotFoundError):
         load_mesh(tmp_path / "missing.gdf")
+
+
+def _triangle_set(mesh, mirror_y=False):
+    """The mesh's triangles as a set of (sorted) vertex-coordinate triples, rounded to 1e-9 m."""
+    p = mesh.vertices[mesh.triangles()] * (np.array([1.0, -1.0, 1.0]) if mirror_y else 1.0)
+    return {tuple(sorted(map(tuple, np.round(tri, 9) + 0.0))) for tri in p}
+
+
+def test_wigley_triangulation_is_port_starboard_symmetric():
+    """Every triangle the force integrals use has its mirror image in y = 0, so a
+    symmetric hull in head seas gets no roll moment from its discretisation (an
+    asymmetric quad split once seeded parametric roll in head seas)."""
+    mesh = hulls.wigley()
+    assert _triangle_set(mesh, mirror_y=True) == _triangle_set(mesh)

@@ -6,7 +6,9 @@ A :class:`HullSpec` names a parametric hull (``wigley``, ``cylinder``, ``box``,
 :mod:`models.vessel.semisub`) or a mesh file (``mesh``: any format of
 :mod:`models.vessel.mesh_io`), its mass properties (G, radii of gyration; mass
 None = ρV, floating at the design waterline), the A-frame sheave, and the capytaine
-frequencies and wave directions. The database is solved by capytaine
+frequencies and wave directions, and the slender members that get Morison drag
+(:mod:`models.vessel.morison`; rows x1, y1, z1, x2, y2, z2, D, C_D, or by default the
+hull's own: the semisub's columns and pontoons, none for the others). The database is solved by capytaine
 (:mod:`models.vessel.hydrodb_build`, imported only on a cache miss) and cached as
 ``<cache>/vessel_db_<sha256>.npz`` keyed by everything that determines it (the hull
 settings, the mesh file's bytes, G, frequencies, directions, and the source of the
@@ -24,8 +26,10 @@ import numpy as np
 
 from . import hulls, semisub
 from .hydrodb import FORMAT_VERSION, HydroDatabase
+from .hydrostatics import hydrostatics
 from .mesh import Mesh
 from .mesh_io import load_mesh
+from .morison import Member
 from .vessel_params import DATABASE_FILE, DEFAULTS_FILE
 _MAKERS = {"wigley": hulls.wigley, "cylinder": hulls.cylinder, "box": hulls.box, "semisub": semisub.semisub}
 _SOURCES = ("hydrodb_build.py", "hydrodb.py", "froude_krylov.py", "wetted.py", "hydrostatics.py", "mesh.py",
@@ -39,7 +43,12 @@ class HullSpec:
     kind: "wigley", "cylinder", "box", "semisub" or "mesh"; shape: keyword arguments
     of the parametric hull, or {"path": FILE} for "mesh"; cog, gyration (roll, pitch,
     yaw radii), aframe: m, body frame; omega: (first, last, count) rad/s;
-    directions: count of wave directions β evenly spread over [0, 2π) from π."""
+    directions: count of wave directions β evenly spread over [0, 2π) from π;
+    members: Morison members as rows (x1, y1, z1, x2, y2, z2, D, C_D) (m, body frame),
+    None for the hull's default (:meth:`drag_members`). The members do not enter the
+    database or its cache key: they are stored with the parameter defaults.
+    roll_damping_ratio: the default linear roll damping ``damping.roll_linear`` as a
+    fraction of critical at the roll natural frequency (:func:`roll_damping`)."""
 
     kind: str
     shape: dict
@@ -51,6 +60,8 @@ class HullSpec:
     directions: int = 12
     rho: float = 1025.0
     g: float = 9.81
+    members: tuple | None = None
+    roll_damping_ratio: float = 0.0
 
     def __post_init__(self):
         if self.kind not in (*_MAKERS, "mesh"):
@@ -60,6 +71,16 @@ class HullSpec:
         for name in ("cog", "gyration", "aframe"):
             if len(getattr(self, name)) != 3:
                 raise ValueError(f"{name} must have 3 components, got {getattr(self, name)!r}")
+        if self.members is not None:
+            object.__setattr__(self, "members", tuple(tuple(row) for row in self.members))
+            self.drag_members()
+
+    def drag_members(self) -> tuple[Member, ...]:
+        """The members for Morison drag: the ``members`` rows (named "member 1", …; a bad
+        row raises ParameterError naming it), else the hull's default."""
+        if self.members is not None:
+            return tuple(Member.from_row(row, f"member {i + 1}") for i, row in enumerate(self.members))
+        return semisub.members(**self.shape) if self.kind == "semisub" else ()
 
     def mesh(self) -> Mesh:
         """The closed hull mesh (body frame)."""
@@ -101,29 +122,58 @@ def database(spec: HullSpec, cache_dir: Path) -> HydroDatabase:
     return db
 
 
+def roll_damping(spec: HullSpec, db: HydroDatabase, mass: float) -> float:
+    """Linear roll damping b1 (N·m·s/rad) that is ``spec.roll_damping_ratio`` of
+    critical, 2ζ√(C44·(I44 + A44(ω_n))), at the roll natural frequency
+    ω_n = √(C44 / (I44 + A44(ω_n))) (fixed point, A44 interpolated in the database);
+    C44 the restoring in roll of the free-floating hull, I44 = m·k_roll²."""
+    if spec.roll_damping_ratio == 0.0:
+        return 0.0
+    c44 = hydrostatics(db.hull(), np.asarray(spec.cog, float), rho=db.rho, g=db.g).restoring_matrix()[3, 3]
+    inertia = mass * spec.gyration[0] ** 2
+    a44 = db.added_mass[:, 3, 3]
+    total = inertia + db.added_mass_inf[3, 3]
+    for _ in range(50):
+        total = inertia + float(np.interp(np.sqrt(c44 / total), db.omega, a44))
+    return float(2.0 * spec.roll_damping_ratio * np.sqrt(c44 * total))
+
+
 def parameter_defaults(spec: HullSpec, db: HydroDatabase) -> dict:
-    """VesselParameters field values specific to the hull (mass, G, radii, A-frame)."""
+    """VesselParameters field values specific to the hull (mass, G, radii, A-frame,
+    linear roll damping)."""
     names = ("x", "y", "z")
     values = {"mass": float(spec.mass) if spec.mass is not None else float(db.rho * db.volume)}
     values.update({f"cog_{n}": float(v) for n, v in zip(names, spec.cog)})
     values.update({f"gyration_{n}": float(v) for n, v in zip(("roll", "pitch", "yaw"), spec.gyration)})
     values.update({f"aframe_{n}": float(v) for n, v in zip(names, spec.aframe)})
+    values["roll_linear"] = roll_damping(spec, db, values["mass"])
     return values
 
 
 def write_resources(spec: HullSpec, folder: Path, cache_dir: Path) -> list[Path]:
-    """Write the database and the parameter defaults into ``folder``; returns their paths."""
+    """Write the database, the parameter defaults and the Morison members into
+    ``folder``; returns their paths."""
     db = database(spec, cache_dir)
     folder = Path(folder)
     db.save(folder / DATABASE_FILE)
-    (folder / DEFAULTS_FILE).write_text(json.dumps({"hull": asdict(spec), "parameters": parameter_defaults(spec, db)},
+    (folder / DEFAULTS_FILE).write_text(json.dumps({"hull": asdict(spec), "parameters": parameter_defaults(spec, db),
+                                                    "members": [asdict(m) for m in spec.drag_members()]},
                                                    indent=1, default=str))
     return [folder / DATABASE_FILE, folder / DEFAULTS_FILE]
 
 
 DEFAULT_SHIP = HullSpec(
     kind="wigley", shape=dict(length=69.0, beam=14.5, draft=4.9, freeboard=3.0, panel_size=2.0, draft_divisions=10),
-    cog=(0.0, 0.0, 0.6), gyration=(5.1, 17.25, 17.25), aframe=(-34.5, 0.0, 6.0))
+    cog=(0.0, 0.0, 0.6), gyration=(5.1, 17.25, 17.25), aframe=(-34.5, 0.0, 6.0), roll_damping_ratio=0.05)
 """The ROPOS support ship: Wigley L = 69 m, B = 14.5 m, T = 4.9 m (≈ 2 230 t), G 0.6 m
 above the waterline (GM_T ≈ 1 m), radii 0.35 B, 0.25 L, 0.25 L, sheave on the centreline
-at the stern, 6 m above the waterline. Panels of 2 m: λ/8 resolved to ω = 2.5 rad/s."""
+at the stern, 6 m above the waterline. Panels of 2 m: λ/8 resolved to ω = 2.5 rad/s.
+Linear roll damping 5 % of critical (viscous and bilge-keel damping of a ship of this
+size, which potential flow leaves out: Ikeda-type estimates give 3–10 %). Without it the
+roll of this low-GM hull is only radiation-damped, and the non-linear Froude-Krylov
+model shows parametric roll in head seas (JONSWAP Hs 3 m, Tp 9 s: seeded by a slightly
+asymmetric triangulation, since made symmetric, roll grew to 0.4 rad within 15 min).
+With it, measured in the same sea: a 3 mrad seed decays to 0.3 mrad rms and then grows
+only slowly with the wave groups (0.6 mrad rms after 15 min, the same with 10 and 50 ms
+internal steps: the model's parametric excitation, not the integrator); from rest the
+roll stays below 4 mrad over 1 h."""

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import checks
 from .mesh import Mesh
-from .patches import (area_preserving_radius, assemble, disk, grid_patch, prism, rectangle, stitch,
+from .patches import (area_preserving_radius, assemble, disk, grid_patch, prism, quadrants, rectangle, stitch,
                       waterline_levels)
 
 
@@ -65,14 +65,15 @@ def wigley(length: float = 69.0, beam: float = 14.5, draft: float = 4.9, freeboa
     for n = 10), while along x the loss is 1/n_x². Defaults: the
     ROPOS support ship (L = 69 m, B = 14.5 m, T = 4.9 m)."""
     checks.positive(length=length, beam=beam, draft=draft, freeboard=freeboard, panel_size=panel_size)
-    x = np.linspace(-length / 2, length / 2, _divisions(length, panel_size, minimum=4) + 1)
+    # the fore-port quarter, mirrored fore-aft and port-starboard with the same quad
+    # splits: the triangulated hull is exactly symmetric about both planes
+    x = np.linspace(0.0, length / 2, _divisions(length / 2, panel_size, minimum=2) + 1)
     z = waterline_levels(draft, freeboard, panel_size, draft_divisions)
     xx, zz = np.meshgrid(x, z, indexing="ij")
     yy = wigley_half_breadth(xx, zz, length, beam, draft)
-    port = grid_patch(np.stack([xx, yy, zz], axis=-1), reverse=True)
-    starboard = grid_patch(np.stack([xx, -yy, zz], axis=-1))
-    s = np.linspace(-1.0, 1.0, _divisions(beam, panel_size, minimum=2) + 1)
+    side = grid_patch(np.stack([xx, yy, zz], axis=-1), reverse=True)
+    s = np.linspace(0.0, 1.0, _divisions(beam / 2, panel_size) + 1)
     y_deck = wigley_half_breadth(x, 0.0, length, beam, draft)[:, None] * s[None, :]
     x_deck = np.broadcast_to(x[:, None], y_deck.shape)
     deck = grid_patch(np.stack([x_deck, y_deck, np.full_like(y_deck, freeboard)], axis=-1))
-    return assemble([port, starboard, deck])
+    return assemble([*quadrants(side), *quadrants(deck)])

@@ -28,6 +28,24 @@ def grid_patch(points, reverse: bool = False):
     return points.reshape(-1, 3), quads
 
 
+def mirrored(patch, axis: int = 1):
+    """``patch`` mirrored in the plane through the origin normal to ``axis`` (1: the
+    centre plane y = 0, 0: the midship plane x = 0), normals still outward. Its quads
+    keep their split diagonal (0-2, :meth:`Mesh.triangles`), so the triangles are the
+    exact mirror images of the patch's and a hull made of both is symmetric to
+    round-off (no spurious roll moment, no shift of the centre of buoyancy)."""
+    vertices, quads = patch
+    flip = np.ones(3)
+    flip[axis] = -1.0
+    return vertices * flip, np.asarray(quads)[:, [0, 3, 2, 1]]
+
+
+def quadrants(patch) -> list:
+    """``patch`` (on x ≥ 0, y ≥ 0) and its mirror images in x = 0, y = 0 and both."""
+    aft = mirrored(patch, axis=0)
+    return [patch, aft, mirrored(patch), mirrored(aft)]
+
+
 def stitch(patches) -> Mesh:
     """Concatenate patches and weld their shared vertices into one mesh."""
     vertices, faces, offset = [], [], 0
