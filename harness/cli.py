@@ -6,11 +6,15 @@
     tethersim calibrate --synthetic [SCENARIO.toml] [--set ...] [--output DIR]
     tethersim calibrate --static L=FILE --static L=FILE --static L=FILE
                         --shallow L=FILE [--echo L=FILE] [--harmonic L=FILE]
-    tethersim scenario [SCENARIO.toml] [--set ...]     # print the full scenario
+    tethersim coupled [SCENARIO.toml] [--set KEY=VALUE ...] [--output DIR] [--duration S]
+                      [--no-plots] [--no-progress]     # Vessel.fmu + TetherCage.fmu
+    tethersim scenario [SCENARIO.toml] [--set ...] [--coupled]   # print the full scenario
     tethersim vessel-fmu --hull cylinder --radius 5 --draft 10 --output build/fmu/Cylinder.fmu
 
 Without a scenario file the default scenario is used: the main job (ROPOS at 1730 m in
-an irregular sea, 1200 s; see harness.scenario).  Bad scenarios, records or
+an irregular sea, 1200 s; see harness.scenario), or for ``coupled`` the coupled default
+case (default ship + ROPOS at 1730 m, JONSWAP Hs 3 m, Tp 9 s, Gauss-Seidel at 50 ms, 1 h;
+see harness.coupled_scenario).  Bad scenarios, records or
 parameters give one line on stderr naming the file, line or key, and exit code 2.
 """
 
@@ -23,29 +27,42 @@ import tempfile
 import textwrap
 from pathlib import Path
 
-from harness.fmu_runner import DEFAULT_FMU, FmuError
-from harness.scenario import MAIN_JOB_NOTE, Scenario, ScenarioError, load_scenario
+from harness.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, FmuError
+from harness.scenario import MAIN_JOB_NOTE, ScenarioBase, ScenarioError, load_scenario
 from harness.signals import SignalFileError
 
 USER_ERRORS = (ScenarioError, SignalFileError, FmuError)
 """Errors caused by the user's files or values: reported in one line, exit code 2."""
 
 
-def _scenario_options(parser: argparse.ArgumentParser) -> None:
+def _scenario_options(parser: argparse.ArgumentParser, default: str = "the main job",
+                      example: str = "--set input.hs=3", fmu: str = "the FMU to run") -> None:
     parser.add_argument("scenario", nargs="?", type=Path,
-                        help="scenario TOML file (default: the main job)")
+                        help=f"scenario TOML file (default: {default})")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help="change a scenario key, e.g. --set tether.length=975 "
-                             "--set input.hs=3 (repeatable)")
+                             f"{example} (repeatable)")
     parser.add_argument("--fmu", type=Path, default=DEFAULT_FMU,
-                        help=f"the FMU to run (default {DEFAULT_FMU})")
+                        help=f"{fmu} (default {DEFAULT_FMU})")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar (it shows on a terminal for long runs)")
 
 
-def _load(args: argparse.Namespace, duration: float | None = None) -> Scenario:
+def _run_options(parser: argparse.ArgumentParser, default_folder: str) -> None:
+    parser.add_argument("--output", type=Path, help="results folder (default: "
+                        f"run.output/run.name, {default_folder})")
+    parser.add_argument("--duration", type=float, help="simulated time [s] (run.duration)")
+    parser.add_argument("--no-plots", dest="plots_off", action="store_true",
+                        help="write no PNG figures")
+
+
+def _load(args: argparse.Namespace, duration: float | None = None, coupled: bool = False
+          ) -> ScenarioBase:
     extra = [f"run.duration={duration!r}"] if duration is not None else []
+    if coupled:
+        from harness.coupled_scenario import load_coupled_scenario
+        return load_coupled_scenario(args.scenario, args.overrides + extra)
     return load_scenario(args.scenario, args.overrides + extra)
 
 
@@ -79,6 +96,24 @@ def _command_run(args: argparse.Namespace) -> int:
     print(f"  top tension {s['tension']['tension.top']['min'] / 1e3:.1f}-"
           f"{s['tension']['tension.top']['max'] / 1e3:.1f} kN, slack "
           f"{100 * s['slack_time_fraction']:.2g} % of the time, {events} snap event(s)")
+    return 0
+
+
+def _command_coupled(args: argparse.Namespace) -> int:
+    from harness.coupled_job import run_coupled
+    result = run_coupled(_load(args, args.duration, coupled=True), output=args.output,
+                         vessel_fmu=args.vessel_fmu, tether_fmu=args.fmu,
+                         plots=not args.plots_off, progress=_progress(args))
+    s, c = result.summary, result.summary["coupling"]
+    print(f"results: {result.folder}")
+    print(f"  {s['simulated_time_s']:g} s simulated with {c['master']} at {1e3 * c['dt']:g} ms in "
+          f"{s['simulation_wall_time_s']:.1f} s ({s['real_time_factor']:.1f}x real time), "
+          f"{s['wall_time_s']:.1f} s in all")
+    heave, tension = s["statistics"]["aframe.heave"], s["statistics"]["tension.top"]
+    print(f"  sheave heave rms {heave['rms']:.3f} m, top tension {tension['min'] / 1e3:.1f} to "
+          f"{tension['max'] / 1e3:.1f} kN")
+    print(f"  interface energy residual {c['energy_residual']:.4g} J "
+          f"({c['energy_residual_relative']:.2e} of the throughput)")
     return 0
 
 
@@ -134,9 +169,15 @@ def _command_calibrate(args: argparse.Namespace) -> int:
 
 
 def _command_scenario(args: argparse.Namespace) -> int:
-    note = MAIN_JOB_NOTE if args.scenario is None else str(args.scenario)
+    if args.scenario is not None:
+        note = str(args.scenario)
+    elif args.coupled:
+        from harness.coupled_scenario import COUPLED_NOTE as note
+    else:
+        note = MAIN_JOB_NOTE
+    scenario = _load(args, coupled=args.coupled)
     print(textwrap.fill(note, width=88, initial_indent="# ", subsequent_indent="# "))
-    print(_load(args).to_toml(comments=True), end="")
+    print(scenario.to_toml(comments=True), end="")
     return 0
 
 
@@ -149,12 +190,17 @@ def parser() -> argparse.ArgumentParser:
 
     run = commands.add_parser("run", help="run a scenario and write its results folder")
     _scenario_options(run)
-    run.add_argument("--output", type=Path, help="results folder (default: "
-                     "run.output/run.name, results/main for the main job)")
-    run.add_argument("--duration", type=float, help="simulated time [s] (run.duration)")
-    run.add_argument("--no-plots", dest="plots_off", action="store_true",
-                     help="write no PNG figures")
+    _run_options(run, "results/main for the main job")
     run.set_defaults(handler=_command_run)
+
+    coupled = commands.add_parser("coupled", help="run Vessel.fmu + TetherCage.fmu coupled "
+                                  "and write the results folder")
+    _scenario_options(coupled, "the coupled default case", "--set vessel.wave.height=2",
+                      "the TetherCage FMU")
+    coupled.add_argument("--vessel-fmu", type=Path, default=DEFAULT_VESSEL_FMU,
+                         help=f"the vessel FMU (default {DEFAULT_VESSEL_FMU})")
+    _run_options(coupled, "results/coupled for the default case")
+    coupled.set_defaults(handler=_command_coupled)
 
     sens = commands.add_parser("sensitivity", help="sensitivity of H to ±15 %% in M_CG, "
                                "CV_CG, EA (7 runs)")
@@ -197,6 +243,9 @@ def parser() -> argparse.ArgumentParser:
     show = commands.add_parser("scenario", help="print the whole scenario as TOML, with "
                                "units and descriptions")
     _scenario_options(show)
+    show.add_argument("--coupled", action="store_true",
+                      help="a coupled scenario (tethersim coupled; default: the coupled "
+                           "default case)")
     show.set_defaults(handler=_command_scenario)
 
     from harness import vessel_fmu

@@ -38,6 +38,7 @@ from tqdm import tqdm
 from harness.signals import ShipMotion
 
 DEFAULT_FMU = Path(__file__).resolve().parent.parent / "build" / "fmu" / "TetherCage.fmu"
+DEFAULT_VESSEL_FMU = DEFAULT_FMU.with_name("Vessel.fmu")  # the default ship (harness.coupled_job)
 INPUTS = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
 _ERROR = 3  # fmi2Error: log messages at or above it explain a failure
 _FATAL = 4  # fmi2Fatal
@@ -55,6 +56,22 @@ def set_by_name(slave: FMU2Slave, variables: Mapping[str, object],
         variable = variables[name]
         setter, cast = setters[variable.type]
         setter([variable.valueReference], [cast(value)])
+
+
+def forget_resources(folder: str | Path) -> None:
+    """Take an extracted FMU's ``resources`` folder off ``sys.path``: pythonfmu runs the
+    slave in this interpreter and puts it first there; once the FMU is freed, later
+    imports must not look in it."""
+    resources = str(Path(folder) / "resources")
+    sys.path[:] = [p for p in sys.path if p != resources]
+
+
+def progress_bar(total: int, description: str, progress: bool | None) -> tqdm:
+    """A tqdm bar of ``total`` steps on stderr (progress None: only when stderr is a
+    terminal); it appears only once the run has taken a few seconds."""
+    return tqdm(total=total, unit="step", unit_scale=True, delay=_PROGRESS_DELAY,
+                disable=not (sys.stderr.isatty() if progress is None else progress),
+                desc=description)
 
 
 class FmuError(RuntimeError):
@@ -138,10 +155,7 @@ class FmuSession:
         return self
 
     def __exit__(self, *exc) -> None:
-        # pythonfmu runs the slave in this interpreter and puts the FMU's resources folder
-        # first on sys.path; take it off again so later imports do not look there.
-        resources = str(Path(self.folder) / "resources")
-        sys.path[:] = [p for p in sys.path if p != resources]
+        forget_resources(self.folder)
         shutil.rmtree(self.folder, ignore_errors=True)
         self.folder = None
 
@@ -207,10 +221,7 @@ class FmuSession:
         for getter, references, array, _ in groups:
             array[0] = getter(references)
         steps, dt, times = len(samples) - 1, motion.dt, motion.time
-        bar = tqdm(total=steps, unit="step", unit_scale=True, delay=_PROGRESS_DELAY,
-                   disable=not (sys.stderr.isatty() if progress is None else progress),
-                   desc=f"{self.path.stem} {times[-1] - times[0]:g} s")
-        with bar:
+        with progress_bar(steps, f"{self.path.stem} {times[-1] - times[0]:g} s", progress) as bar:
             set_inputs, do_step = slave.setReal, slave.doStep
             for k in range(steps):
                 set_inputs(inputs, samples[k].tolist())

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from harness.analysis import SnapEvent
+from harness.analysis import SnapEvent, Spectrum
 from harness.fmu_runner import Trajectory
 from harness.report import WAVE_BAND, Report, Spectral
 
@@ -23,6 +23,14 @@ _DPI = 110
 def _save(figure: Figure, path: Path) -> Path:
     figure.savefig(path, dpi=_DPI)
     return path
+
+
+def _save_panels(figure: Figure, panels, path: Path, legend: str = "upper right") -> Path:
+    """Legend and grid on every panel, then save."""
+    for axes in panels:
+        axes.legend(loc=legend)
+        axes.grid(alpha=0.3)
+    return _save(figure, path)
 
 
 def time_series(trajectory: Trajectory, path: Path) -> Path:
@@ -37,10 +45,7 @@ def time_series(trajectory: Trajectory, path: Path) -> Path:
     tension.plot(time, trajectory["tension.cage"] / 1e3, lw=0.6, label="tension at the cage")
     tension.set_ylabel("tension [kN]")
     tension.set_xlabel("time [s]")
-    for axes in (heave, tension):
-        axes.legend(loc="upper right")
-        axes.grid(alpha=0.3)
-    return _save(figure, path)
+    return _save_panels(figure, (heave, tension), path)
 
 
 def spectrum(report: Report, path: Path) -> Path:
@@ -186,3 +191,79 @@ def run_figures(trajectory: Trajectory, report: Report, folder: Path) -> list[Pa
         paths.append(transfer_function(report, folder / "transfer_function.png"))
     snaps = snap_events(trajectory, report, folder / "snap_events.png")
     return paths + ([snaps] if snaps else [])
+
+
+# ---------------------------------------------------------------------------------------
+# Coupled runs (Vessel.fmu + TetherCage.fmu): signals by FMU variable name, SI
+# ---------------------------------------------------------------------------------------
+
+def coupled_motions(time: np.ndarray, signals: dict[str, np.ndarray], path: Path) -> Path:
+    """Vessel heave of G [m], roll and pitch [deg] and the A-frame sheave's heave [m]
+    with the wave elevation [m] against time [s] (heave and elevation up; roll positive
+    starboard down, pitch positive bow down: Z-Y-X Euler angles about x forward, y port)."""
+    figure = Figure(figsize=(11, 8), layout="constrained")
+    heave, angles, sheave = figure.subplots(3, 1, sharex=True)
+    heave.plot(time, signals["motion.heave"], lw=0.6, label="vessel heave (G)")
+    heave.set_ylabel("heave, up [m]")
+    angles.plot(time, np.degrees(signals["motion.roll"]), lw=0.6, label="roll")
+    angles.plot(time, np.degrees(signals["motion.pitch"]), lw=0.6, label="pitch")
+    angles.set_ylabel("angle [deg]")
+    sheave.plot(time, signals["wave.elevation"], lw=0.5, color="0.6", label="wave elevation")
+    sheave.plot(time, signals["aframe.heave"], lw=0.7, label="sheave heave")
+    sheave.set_ylabel("up [m]")
+    sheave.set_xlabel("time [s]")
+    return _save_panels(figure, (heave, angles, sheave), path)
+
+
+def coupled_tension(time: np.ndarray, signals: dict[str, np.ndarray], path: Path) -> Path:
+    """Top tension [kN] (the tether's pull on the sheave) and cage heave [m, up, from
+    static equilibrium] against time [s]."""
+    figure = Figure(figsize=(11, 6.5), layout="constrained")
+    tension, cage = figure.subplots(2, 1, sharex=True)
+    tension.plot(time, signals["tension.top"] / 1e3, lw=0.6, label="tension at the sheave")
+    tension.set_ylabel("tension [kN]")
+    cage.plot(time, signals["aframe.heave"], lw=0.6, label="sheave heave")
+    cage.plot(time, signals["cage.heave"], lw=0.6, label="cage heave")
+    cage.set_ylabel("heave, up [m]")
+    cage.set_xlabel("time [s]")
+    return _save_panels(figure, (tension, cage), path)
+
+
+def coupled_spectra(spectra: dict[str, Spectrum], path: Path) -> Path:
+    """Welch spectra of sheave heave [m²/Hz] and top tension [kN²/Hz] (``spectra`` by
+    signal name, tension in N)."""
+    figure = Figure(figsize=(10, 7), layout="constrained")
+    heave, tension = figure.subplots(2, 1, sharex=True)
+    for axes, name, scale, unit in ((heave, "aframe.heave", 1.0, "m²/Hz"),
+                                    (tension, "tension.top", 1e-6, "kN²/Hz")):
+        found = spectra[name]
+        keep = found.frequency > 0.0
+        axes.loglog(found.frequency[keep], scale * found.density[keep], lw=0.8, color="k")
+        axes.axvspan(*WAVE_BAND, color="tab:blue", alpha=0.1, label="wave band")
+        axes.set_ylabel(f"{name} [{unit}]")
+        axes.grid(alpha=0.3, which="both")
+        axes.legend(loc="lower left")
+    tension.set_xlabel("frequency [Hz]")
+    heave.set_title(f"Welch spectra, {spectra['aframe.heave'].n_averages:.0f} equivalent averages")
+    return _save(figure, path)
+
+
+def interface_energy(time: np.ndarray, vessel: np.ndarray, tether: np.ndarray,
+                     path: Path) -> Path:
+    """Work through the interface [kJ] accumulated from the start (positive from vessel
+    into tether), as the vessel and as the tether saw it, and their difference (the
+    coupling-error indicator) against time [s]; ``vessel``/``tether`` per step (n,),
+    ``time`` the n + 1 communication points."""
+    figure = Figure(figsize=(11, 6.5), layout="constrained")
+    work, residual = figure.subplots(2, 1, sharex=True)
+    seen_vessel, seen_tether = np.cumsum(vessel), np.cumsum(tether)
+    work.plot(time[1:], seen_vessel / 1e3, lw=0.8, label="vessel side")
+    work.plot(time[1:], seen_tether / 1e3, lw=0.8, ls="--", label="tether side")
+    work.set_ylabel("work into the tether [kJ]")
+    residual.plot(time[1:], (seen_vessel - seen_tether) / 1e3, lw=0.8, color="k")
+    residual.set_ylabel("vessel - tether [kJ]")
+    residual.set_xlabel("time [s]")
+    work.legend(loc="upper left")
+    for axes in (work, residual):
+        axes.grid(alpha=0.3)
+    return _save(figure, path)

@@ -36,6 +36,11 @@ a scenario file are relative to that file's folder, on the command line to the w
 folder; ``run.output`` is relative to the working folder.
 Every problem raises :class:`ScenarioError` naming the file, the line (when known) and
 the key.
+
+The machinery — :class:`Setting`, :class:`ScenarioBase` (``run.*`` keys, TOML printing
+with comments), :func:`read_toml`, :func:`flatten` (tables at any depth),
+:func:`typed_values`, :func:`parse_setting` — also serves the coupled scenarios of
+:mod:`harness.coupled_scenario`.
 """
 
 from __future__ import annotations
@@ -81,7 +86,8 @@ class Setting:
     kind: "float", "int", "bool", "str" or "column" (an integer index or a name);
     default None means optional and absent unless given (``required``: must be given);
     check: (predicate, problem) applied to the typed value; choices: allowed strings;
-    path: a file name, relative to the scenario file's folder when given in the file.
+    path: a file name, relative to the scenario file's folder when given in the file;
+    unset: what an optional key left out means (printed as a commented-out line).
     """
 
     kind: str
@@ -92,6 +98,7 @@ class Setting:
     check: tuple[Callable[[object], bool], str] | None = None
     choices: tuple[str, ...] = ()
     path: bool = False
+    unset: str = ""
 
 
 def _positive() -> tuple[Callable[[object], bool], str]:
@@ -260,10 +267,10 @@ def _not_a_key(key: str, kind: str) -> str:
 # ---------------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class Scenario:
-    """A checked scenario: ``values`` holds every set key by dotted name (input file
-    names as given on the command line, made absolute when read from a file); source: the TOML file (None for the built-in default).  Build with
-    :func:`load_scenario`.
+class ScenarioBase:
+    """Checked values by dotted key (``values``) read from ``source`` (None: the built-in
+    default), with the ``run.*`` keys every kind of scenario has; subclasses say which
+    keys they accept (:meth:`settings`) and how changes are checked (:meth:`with_values`).
     """
 
     values: Mapping[str, object]
@@ -273,6 +280,79 @@ class Scenario:
     def label(self) -> str:
         """How error messages name the scenario: its file, or "default scenario"."""
         return str(self.source) if self.source else "default scenario"
+
+    def settings(self) -> dict[str, Setting]:
+        """Every key this scenario accepts, by dotted name."""
+        raise NotImplementedError
+
+    def with_values(self, changes: Mapping[str, object], source: str = "overrides"):
+        """A new scenario with typed values changed (checked like the file's)."""
+        raise NotImplementedError
+
+    @property
+    def duration(self) -> float:
+        """Simulated time [s]."""
+        return self.values["run.duration"]
+
+    @property
+    def name(self) -> str:
+        """Name of the results folder."""
+        return self.values["run.name"]
+
+    @property
+    def output_folder(self) -> Path:
+        """Where the results go: ``run.output/run.name``."""
+        return Path(self.values["run.output"]) / self.name
+
+    def nested(self) -> dict[str, object]:
+        """The values as TOML-shaped tables by first part of the key (top-level keys
+        first; ``vessel.wave.kind`` is ``wave.kind`` in table ``vessel``)."""
+        tree: dict[str, object] = {k: v for k, v in self.values.items() if "." not in k}
+        for key, value in self.values.items():
+            if "." in key:
+                section, name = key.split(".", 1)
+                tree.setdefault(section, {})[name] = value
+        return tree
+
+    def to_toml(self, comments: bool = False) -> str:
+        """The scenario as TOML that reads back to the same values.
+
+        ``comments``: add each key's unit and description as a comment, and the
+        optional keys left out (those with an ``unset`` note) as commented-out lines.
+        """
+        groups: dict[str, list[str]] = {"": []}
+        for key, setting in self.settings().items():
+            section, _, name = key.partition(".") if "." in key else ("", "", key)
+            if key in self.values:
+                line = _toml_line(name, self.values[key], setting, comments)
+            elif comments and setting.unset:
+                line = _comment(f"# {name} =", setting, f"; unset: {setting.unset}")
+            else:
+                continue
+            groups.setdefault(section, []).append(line)
+        lines = groups.pop("")
+        for section, content in groups.items():
+            lines += ["", f"[{section}]", *content]
+        return "\n".join(lines).lstrip("\n") + "\n"
+
+    def changed(self, changes: Mapping[str, object],
+                values: Mapping[str, object] | None) -> ScenarioBase:
+        """This scenario with the command line's typed ``changes`` applied, then typed
+        ``values`` by dotted key (the Python API's)."""
+        scenario = self.with_values(changes, "command line") if changes else self
+        return scenario.with_values(values) if values else scenario
+
+
+@dataclass(frozen=True)
+class Scenario(ScenarioBase):
+    """A checked TetherCage scenario: ``values`` holds every set key by dotted name
+    (input file names as given on the command line, made absolute when read from a
+    file); source: the TOML file (None for the built-in default).  Build with
+    :func:`load_scenario`.
+    """
+
+    def settings(self) -> dict[str, Setting]:
+        return settings_for(self.values["input.kind"])
 
     @property
     def parameters(self) -> dict[str, object]:
@@ -286,11 +366,6 @@ class Scenario:
                 if key.startswith("input.")}
 
     @property
-    def duration(self) -> float:
-        """Simulated time [s]."""
-        return self.values["run.duration"]
-
-    @property
     def step(self) -> float:
         """Communication step [s]."""
         return self.values["run.step"]
@@ -300,57 +375,56 @@ class Scenario:
         """Fade-in duration of the ship motion [s] (0: none)."""
         return self.values["run.ramp"]
 
-    @property
-    def name(self) -> str:
-        """Name of the results folder."""
-        return self.values["run.name"]
-
-    @property
-    def output_folder(self) -> Path:
-        """Where the results go: ``run.output/run.name``."""
-        return Path(self.values["run.output"]) / self.name
-
     def with_values(self, changes: Mapping[str, object], source: str = "overrides"
                     ) -> Scenario:
-        """A new scenario with typed values changed (checked like the file's)."""
         return _build(self.values, changes, source, self.source, None)
 
-    def nested(self) -> dict[str, object]:
-        """The values as TOML-shaped nested tables (top-level keys first)."""
-        tree: dict[str, object] = {k: v for k, v in self.values.items() if "." not in k}
-        for key, value in self.values.items():
-            if "." in key:
-                section, name = key.split(".", 1)
-                tree.setdefault(section, {})[name] = value
-        return tree
 
-    def to_toml(self, comments: bool = False) -> str:
-        """The scenario as TOML that :func:`load_scenario` reads back to the same values.
-
-        ``comments``: add each key's unit and description as a comment.
-        """
-        settings = settings_for(self.values["input.kind"])
-        lines = []
-        for section, content in self.nested().items():
-            if isinstance(content, dict):
-                lines += ["", f"[{section}]"]
-                lines += [_toml_line(f"{section}.{k}", k, v, settings, comments)
-                          for k, v in content.items()]
-            else:
-                lines.append(_toml_line(section, section, content, settings, comments))
-        return "\n".join(lines).lstrip("\n") + "\n"
-
-
-def _toml_line(key: str, name: str, value: object, settings: Mapping[str, Setting],
-               comments: bool) -> str:
-    text = ("true" if value else "false") if isinstance(value, bool) else \
+def _toml_value(value: object) -> str:
+    return ("true" if value else "false") if isinstance(value, bool) else \
         json.dumps(value) if isinstance(value, str) else repr(value)
-    line = f"{name} = {text}"
-    if comments:
-        setting = settings[key]
-        unit = f"[{setting.unit}] " if setting.unit else ""
-        line = f"{line:<32} # {unit}{setting.description}"
-    return line
+
+
+def _toml_line(name: str, value: object, setting: Setting, comments: bool) -> str:
+    line = f"{name} = {_toml_value(value)}"
+    return _comment(line, setting) if comments else line
+
+
+def _comment(line: str, setting: Setting, note: str = "") -> str:
+    unit = f"[{setting.unit}] " if setting.unit else ""
+    return f"{line:<32} # {unit}{setting.description}{note}"
+
+
+def typed_values(settings: Mapping[str, Setting], current: Mapping[str, object],
+                 changes: Mapping[str, object], source: str,
+                 locate: Callable[[str], int | None], not_a_key: Callable[[str], str],
+                 keep: Callable[[str], bool] = lambda key: True,
+                 required: str = "required") -> dict[str, object]:
+    """Every key of ``settings`` from ``changes``, else ``current`` (if ``keep(key)``),
+    else its default, typed and checked; keys without a value left out (``required``:
+    the problem when a required one has none); a change that is not a setting fails with
+    ``not_a_key(key)``.  Raises :class:`ScenarioError` naming ``source``, the line
+    (``locate``) and the key."""
+    values = {}
+    for key, setting in settings.items():
+        if key in changes:
+            value = changes[key]
+        elif key in current and keep(key):
+            value = current[key]
+        else:
+            value = setting.default
+        if value is None:
+            if setting.required:
+                raise ScenarioError(source, key, required)
+            continue
+        try:
+            values[key] = _typed(value, setting)
+        except ValueError as err:
+            raise ScenarioError(source, key, str(err), locate(key)) from None
+    for key in changes:
+        if key not in settings:
+            raise ScenarioError(source, key, not_a_key(key), locate(key))
+    return values
 
 
 def _build(current: Mapping[str, object], changes: Mapping[str, object], source: str,
@@ -362,27 +436,10 @@ def _build(current: Mapping[str, object], changes: Mapping[str, object], source:
         kind = _typed(kind, KIND)
     except ValueError as err:
         raise ScenarioError(source, "input.kind", str(err), locate("input.kind")) from None
-    settings = settings_for(kind)
-    values = {}
-    for key, setting in settings.items():
-        if key in changes:
-            value = changes[key]
-        elif key in current and not (key.startswith("input.") and
-                                     current.get("input.kind") != kind):
-            value = current[key]
-        else:
-            value = setting.default
-        if value is None:
-            if setting.required:
-                raise ScenarioError(source, key, f"required for input kind {kind!r}")
-            continue
-        try:
-            values[key] = _typed(value, setting)
-        except ValueError as err:
-            raise ScenarioError(source, key, str(err), locate(key)) from None
-    for key in changes:
-        if key not in settings:
-            raise ScenarioError(source, key, _not_a_key(key, kind), locate(key))
+    values = typed_values(
+        settings_for(kind), current, changes, source, locate, lambda key: _not_a_key(key, kind),
+        keep=lambda key: not (key.startswith("input.") and current.get("input.kind") != kind),
+        required=f"required for input kind {kind!r}")
     if values["run.ramp"] >= values["run.duration"]:
         raise ScenarioError(source, "run.ramp", f"must be shorter than run.duration = "
                             f"{values['run.duration']:g} s, got {values['run.ramp']:g} s",
@@ -391,36 +448,45 @@ def _build(current: Mapping[str, object], changes: Mapping[str, object], source:
     return Scenario(values, origin)
 
 
-def _flatten(tree: Mapping[str, object], source: str,
-             locate: Callable[[str], int | None]) -> dict[str, object]:
-    """TOML tables → dotted keys; nested deeper than one table is an error."""
-    flat = {}
-    sections = {key.split(".")[0] for key in settings_for(KIND.default) if "." in key}
-    for name, content in tree.items():
-        if isinstance(content, dict):
-            if name not in sections:
-                raise ScenarioError(source, f"[{name}]", _unknown(name, sections),
-                                    locate(f"[{name}]"))
-            for key, value in content.items():
-                if isinstance(value, dict):
-                    raise ScenarioError(source, f"{name}.{key}", "must be a value, not a "
-                                        "table", locate(f"{name}.{key}"))
-                flat[f"{name}.{key}"] = value
-        elif name in sections:
-            raise ScenarioError(source, name, "must be a table [" + name + "]",
-                                locate(name))
-        else:
-            flat[name] = content
+def flatten(tree: Mapping[str, object], known: Iterable[str], source: str,
+            locate: Callable[[str], int | None]) -> dict[str, object]:
+    """TOML tables → dotted keys, at any depth (``[vessel]`` with ``wave.kind = 2`` and
+    ``[vessel.wave]`` with ``kind = 2`` both give ``vessel.wave.kind``).  ``known``: the
+    accepted dotted keys; a top-level table that no key starts with, a table where a key
+    wants a value, and a value where a table is expected are errors (other unknown keys
+    are left for the caller to reject)."""
+    known = set(known)
+    prefixes = {key.rsplit(".", i)[0] for key in known for i in range(1, key.count(".") + 1)}
+    sections = {prefix for prefix in prefixes if "." not in prefix}
+    flat: dict[str, object] = {}
+
+    def walk(prefix: str, content: Mapping[str, object]) -> None:
+        for name, value in content.items():
+            key = f"{prefix}.{name}" if prefix else name
+            if not isinstance(value, dict):
+                if key in prefixes:
+                    raise ScenarioError(source, key, f"must be a table [{key}]", locate(key))
+                flat[key] = value
+            elif not prefix and key not in sections:
+                raise ScenarioError(source, f"[{key}]", _unknown(key, sections),
+                                    locate(f"[{key}]"))
+            elif key in known:
+                raise ScenarioError(source, key, "must be a value, not a table", locate(key))
+            else:
+                walk(key, value)
+
+    walk("", tree)
     return flat
 
 
 def _line_finder(text: str) -> Callable[[str], int | None]:
-    """Line number (1-based) of ``section.key = …`` or of a ``[section]`` header."""
+    """Line number (1-based) of the line that sets dotted ``key`` (``key = …`` under its
+    table, or a dotted ``rest.of.key = …`` under a table it starts with), or of a
+    ``[section]`` header."""
     lines = text.splitlines()
 
     def locate(key: str) -> int | None:
-        header = re.fullmatch(r"\[(\w+)\]", key)
-        section, _, name = key.rpartition(".")
+        header = re.fullmatch(r"\[([\w.]+)\]", key)
         current = ""
         for number, line in enumerate(lines, start=1):
             match = re.match(r"\s*\[\s*([\w.]+)\s*\]", line)
@@ -428,32 +494,56 @@ def _line_finder(text: str) -> Callable[[str], int | None]:
                 current = match[1]
                 if header and current == header[1]:
                     return number
-            elif not header and current == section and \
-                    re.match(rf"\s*{re.escape(name)}\s*=", line):
-                return number
+                continue
+            assignment = re.match(r"\s*([\w.\s]+?)\s*=", line)
+            if not header and assignment:
+                name = re.sub(r"\s*\.\s*", ".", assignment[1])
+                if (f"{current}.{name}" if current else name) == key:
+                    return number
         return None
 
     return locate
 
 
-def parse_override(text: str, kind: str) -> tuple[str, object]:
-    """``key=value`` from the command line → (dotted key, typed value).
+def read_toml(path: str | Path) -> tuple[dict[str, object], Path, Callable[[str], int | None]]:
+    """A scenario file's TOML tree, its path and its key → line finder.  Raises
+    :class:`ScenarioError` naming the file (and the line of a syntax error)."""
+    origin = Path(path)
+    try:
+        text = origin.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ScenarioError(str(origin), None, f"cannot read: {err.strerror}") from None
+    try:
+        tree = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(str(origin), None, f"TOML syntax error: {err}",
+                            _toml_error_line(err)) from None
+    return tree, origin, _line_finder(text)
 
-    The value is typed by the key's setting for input kind ``kind`` (a float key takes
-    ``975``; a boolean ``true``/``false``; a string the text as is).
-    """
+
+def parse_setting(text: str, settings: Mapping[str, Setting],
+                  not_a_key: Callable[[str], str]) -> tuple[str, object]:
+    """``key=value`` from the command line → (dotted key, typed value) for ``settings``
+    (a float key takes ``975``; a boolean ``true``/``false``; a string the text as is);
+    a key not in ``settings`` fails with ``not_a_key(key)``."""
     key, sep, raw = text.partition("=")
     key = key.strip()
     if not sep or not key:
         raise ScenarioError(f"--set {text}", None, "expected KEY=VALUE, e.g. "
                                                    "tether.length=975")
-    setting = settings_for(kind).get(key)
+    setting = settings.get(key)
     if setting is None:
-        raise ScenarioError(f"--set {text}", key, _not_a_key(key, kind))
+        raise ScenarioError(f"--set {text}", key, not_a_key(key))
     try:
         return key, _typed(_from_text(raw, setting), setting)
     except ValueError as err:
         raise ScenarioError(f"--set {text}", key, str(err)) from None
+
+
+def parse_override(text: str, kind: str) -> tuple[str, object]:
+    """``key=value`` from the command line → (dotted key, typed value), typed by the
+    key's setting for input kind ``kind`` (:func:`parse_setting`)."""
+    return parse_setting(text, settings_for(kind), lambda key: _not_a_key(key, kind))
 
 
 def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = (),
@@ -465,22 +555,13 @@ def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = (),
     after the file, values last.  Raises :class:`ScenarioError`.
     """
     tree: dict[str, object] = {}
-    locate: Callable[[str], int | None] | None = None
+    locate: Callable[[str], int | None] = lambda key: None  # noqa: E731
     source, origin = "default scenario", None
     if path is not None:
-        origin = Path(path)
+        tree, origin, locate = read_toml(path)
         source = str(origin)
-        try:
-            text = origin.read_text(encoding="utf-8")
-        except OSError as err:
-            raise ScenarioError(source, None, f"cannot read: {err.strerror}") from None
-        try:
-            tree = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as err:
-            raise ScenarioError(source, None, f"TOML syntax error: {err}",
-                                _toml_error_line(err)) from None
-        locate = _line_finder(text)
-    flat = _flatten(tree, source, locate or (lambda key: None))
+    flat = flatten(tree, {k for table in INPUT_KINDS.values() for k in table} |
+                   settings_for(KIND.default).keys(), source, locate)
     for key in _PATH_KEYS & flat.keys():  # file names in a file: relative to its folder
         if isinstance(flat[key], str) and origin is not None:
             flat[key] = os.path.abspath(origin.parent / Path(flat[key]).expanduser())
@@ -490,12 +571,7 @@ def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = (),
     for text in texts:  # the kind first: the other keys are typed for it
         if text.partition("=")[0].strip() == "input.kind":
             kind = parse_override(text, kind)[1]
-    changes = dict(parse_override(text, kind) for text in texts)
-    if changes:
-        scenario = scenario.with_values(changes, "command line")
-    if values:
-        scenario = scenario.with_values(values)
-    return scenario
+    return scenario.changed(dict(parse_override(text, kind) for text in texts), values)
 
 
 def _toml_error_line(err: tomllib.TOMLDecodeError) -> int | None:

@@ -1,0 +1,212 @@
+"""Coupled scenarios: one two-body run of Vessel.fmu + TetherCage.fmu described in TOML.
+
+Keys, by dotted name, grouped in TOML tables by their first part::
+
+    gravity = 9.81                 # TetherCage's parameters, exactly as in a TetherCage
+    [tether]                       # scenario (harness.scenario.PARAMETERS) but
+    [cage]                         # ship.use_acceleration_input, which the masters set
+    [rov]
+    [wake]
+    [water]
+    [solver]
+
+    [vessel]                       # Vessel.fmu's parameters, prefixed "vessel."
+    mass = 2.2e6                   # (models.vessel.vessel_params.VesselParameters)
+    wave.kind = 2                  # the vessel's own sea state: vessel.wave.*
+    wave.height = 3.0
+    mooring.surge_stiffness = 1e4
+
+    [coupling]                     # the master algorithm (harness.coupling)
+    master = "gauss_seidel"        # jacobi | gauss_seidel | iterative
+    tether_input = "path"          # gauss_seidel only: path | end
+    step = 0.05                    # s, communication step
+    tolerance = 0.1                # N, iterative only (default 1e-6 of the static tension)
+
+    [run]
+    duration = 3600.0              # s
+    output = "results"             # parent folder of the results folder
+    name = "coupled"               # results folder name (default: the file's stem)
+
+Every key is optional.  The defaults are the coupled default case, all in
+:data:`COUPLED_DEFAULTS`: the default ship (``build/fmu/Vessel.fmu``) with ROPOS at
+1730 m (TetherCage's defaults) in a long-crested JONSWAP sea Hs 3 m, Tp 9 s, γ 3.3, head
+seas, seed 1, on soft moorings; Gauss–Seidel with the sheave's path, 50 ms, 1 h.  A
+``vessel.*`` key left out is the Vessel FMU's own default (for mass, G, radii of
+gyration and A-frame position: its hull's); ``tethersim scenario --coupled`` prints
+every key, those as commented-out lines.
+
+Types, ``--set`` overrides, TOML reading and the error messages (file, line, key) are
+:mod:`harness.scenario`'s.  The parameter ranges of both models are checked here, with
+the models' own ``validate`` (models.tether_params, models.vessel.vessel_params), so a
+bad value is named before an FMU is loaded.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Callable, Iterable, Mapping
+
+from harness.scenario import (PARAMETERS, RUN, ScenarioBase, ScenarioError, Setting, _positive,
+                              _toml_value, _unknown, flatten, parse_setting, read_toml, typed_values)
+from models.errors import ParameterError
+from models.tether_params import TetherCageParameters
+from models.vessel.vessel_params import VesselParameters
+
+VESSEL = "vessel."
+
+COUPLED_DEFAULTS: dict[str, object] = {
+    # the vessel's sea state: long-crested JONSWAP, head seas (waves travelling to -x)
+    "vessel.wave.kind": 2, "vessel.wave.height": 3.0, "vessel.wave.period": 9.0,
+    "vessel.wave.gamma": 3.3, "vessel.wave.heading": 180.0, "vessel.wave.seed": 1,
+    # Soft moorings (~100 s periods) stand for the ship's station keeping: freely floating,
+    # the non-linear Froude-Krylov's mean wave drift force (15-50 kN here; the model has
+    # no surge resistance) would carry the ship away, kilometres astern in 3 h
+    # (benchmarks/vessel_benchmark.py).
+    "vessel.mooring.surge_stiffness": 1e4, "vessel.mooring.sway_stiffness": 1e4,
+    "vessel.mooring.yaw_stiffness": 3e6,
+    "coupling.master": "gauss_seidel", "coupling.tether_input": "path", "coupling.step": 0.05,
+    "run.duration": 3600.0, "run.output": "results",
+}
+"""The coupled default case: every default that differs from the FMUs' own."""
+
+COUPLED_NOTE = (
+    "Coupled default case: the default ship (Wigley hull, 69 m, ~2230 t) with ROPOS at "
+    "1730 m in a long-crested JONSWAP sea Hs = 3 m, Tp = 9 s, gamma = 3.3, head seas, on "
+    "soft moorings (station keeping); Gauss-Seidel master with the sheave's path, 50 ms "
+    "communication step, 1 h.")
+
+_MASTERS = ("jacobi", "gauss_seidel", "iterative")
+HULL_SPECIFIC = ("mass", "cog.", "gyration.", "aframe.")
+"""Vessel parameters whose FMU default is its hull's (models.vessel.hull_build)."""
+
+
+def _vessel_settings() -> dict[str, Setting]:
+    """Vessel.fmu's parameters, prefixed, unset by default (the FMU's own defaults)."""
+    settings = {}
+    for f in fields(VesselParameters):
+        meta = f.metadata
+        unset = ("the Vessel FMU's hull's" if meta["name"].startswith(HULL_SPECIFIC) else
+                 f"the Vessel FMU's default, {_toml_value(f.default)}")
+        settings[VESSEL + meta["name"]] = Setting(str(f.type), None, meta["unit"], meta["description"],
+                                                  unset=unset)
+    return settings
+
+
+COUPLING: dict[str, Setting] = {
+    "coupling.master": Setting("str", None, "", "Master algorithm (harness.coupling): "
+                               + " | ".join(_MASTERS), choices=_MASTERS),
+    "coupling.tether_input": Setting("str", None, "", "gauss_seidel only: what the tether is "
+                                     "given, the sheave's path over the vessel's step ('path') or "
+                                     "its end-of-step state one to one ('end')",
+                                     choices=("path", "end")),
+    "coupling.step": Setting("float", None, "s", "Communication step of both FMUs",
+                             check=_positive()),
+    "coupling.tolerance": Setting("float", None, "N", "iterative only: interface residual to reach "
+                                  "each step", check=_positive(),
+                                  unset="1e-6 of the static top tension"),
+}
+
+
+def _settings() -> dict[str, Setting]:
+    tether = {k: s for k, s in PARAMETERS.items() if not k.startswith("ship.")}
+    run = {k: RUN[k] for k in ("run.duration", "run.output")}
+    run["run.name"] = dataclasses.replace(RUN["run.name"], description="Results folder name (default: the "
+                                          "scenario file's stem, or 'coupled')")
+    settings = {**tether, **_vessel_settings(), **COUPLING, **run}
+    for key, value in COUPLED_DEFAULTS.items():
+        settings[key] = dataclasses.replace(settings[key], default=value)
+    return settings
+
+
+SETTINGS: dict[str, Setting] = _settings()
+"""Every key of a coupled scenario, by dotted name, with the coupled defaults."""
+
+
+@dataclass(frozen=True)
+class CoupledScenario(ScenarioBase):
+    """A checked coupled scenario (see the module docstring); build with
+    :func:`load_coupled_scenario`."""
+
+    def settings(self) -> dict[str, Setting]:
+        return SETTINGS
+
+    def with_values(self, changes: Mapping[str, object], source: str = "overrides"
+                    ) -> CoupledScenario:
+        return _build(self.values, changes, source, self.source, lambda key: None)
+
+    @property
+    def tether_parameters(self) -> dict[str, object]:
+        """TetherCage.fmu parameter values by structured name (all of them)."""
+        return {k: v for k, v in self.values.items() if k in PARAMETERS}
+
+    @property
+    def vessel_parameters(self) -> dict[str, object]:
+        """Vessel.fmu parameter values by structured name (those set)."""
+        return {k[len(VESSEL):]: v for k, v in self.values.items() if k.startswith(VESSEL)}
+
+    @property
+    def master(self) -> str:
+        """The master's name in harness.coupling.MASTERS."""
+        return self.values["coupling.master"]
+
+    @property
+    def step(self) -> float:
+        """Communication step [s]."""
+        return self.values["coupling.step"]
+
+    @property
+    def master_options(self) -> dict[str, object]:
+        """Keyword arguments of the master beyond the common ones (``tether_input`` for
+        gauss_seidel, ``tolerance`` for iterative if set)."""
+        if self.master == "gauss_seidel":
+            return {"tether_input": self.values["coupling.tether_input"]}
+        if self.master == "iterative" and "coupling.tolerance" in self.values:
+            return {"tolerance": self.values["coupling.tolerance"]}
+        return {}
+
+
+def _validate(cls, values: Mapping[str, object], prefix: str, source: str,
+              locate: Callable[[str], int | None]) -> None:
+    """The model's own checks of the parameter dataclass ``cls`` on ``values`` by
+    structured name (the rest at the dataclass defaults)."""
+    by_name = {f.metadata["name"]: f.name for f in fields(cls)}
+    try:
+        cls(**{by_name[k]: v for k, v in values.items()}).validate()
+    except ParameterError as err:
+        raise ScenarioError(source, prefix + err.name, err.problem, locate(prefix + err.name)) from None
+
+
+def _build(current: Mapping[str, object], changes: Mapping[str, object], source: str,
+           origin: Path | None, locate: Callable[[str], int | None]) -> CoupledScenario:
+    values = typed_values(SETTINGS, current, changes, source, locate, lambda key: _unknown(key, SETTINGS))
+    values.setdefault("run.name", origin.stem if origin else "coupled")
+    scenario = CoupledScenario(values, origin)
+    _validate(TetherCageParameters, scenario.tether_parameters, "", source, locate)
+    _validate(VesselParameters, scenario.vessel_parameters, VESSEL, source, locate)
+    if "coupling.tolerance" in values and scenario.master != "iterative":
+        raise ScenarioError(source, "coupling.tolerance", f"only with coupling.master = 'iterative', "
+                            f"not {scenario.master!r}", locate("coupling.tolerance"))
+    if values["run.duration"] < values["coupling.step"]:
+        raise ScenarioError(source, "run.duration", f"must be at least coupling.step = "
+                            f"{values['coupling.step']:g} s, got {values['run.duration']:g} s",
+                            locate("run.duration"))
+    return scenario
+
+
+def load_coupled_scenario(path: str | Path | None = None, overrides: Iterable[str] = (),
+                          values: Mapping[str, object] | None = None) -> CoupledScenario:
+    """Read a coupled scenario file (None: the coupled default case) and apply changes:
+    command-line ``key=value`` ``overrides``, then typed ``values`` by dotted key.
+    Raises :class:`harness.scenario.ScenarioError` naming the file, line and key."""
+    tree: dict[str, object] = {}
+    locate: Callable[[str], int | None] = lambda key: None  # noqa: E731
+    source, origin = "default coupled scenario", None
+    if path is not None:
+        tree, origin, locate = read_toml(path)
+        source = str(origin)
+    scenario = _build({}, flatten(tree, SETTINGS, source, locate), source, origin, locate)
+    changes = dict(parse_setting(text, SETTINGS, lambda key: _unknown(key, SETTINGS))
+                   for text in overrides)
+    return scenario.changed(changes, values)

@@ -1,0 +1,217 @@
+"""``tethersim coupled`` and ``harness.run_coupled`` (issue 5, CLI and output): coupled
+scenarios (keys, defaults, overrides, errors naming file, line and key), a short coupled
+run through the CLI in a fresh process and its results folder, atomic writing, and the
+harness run against a direct harness.coupling master call."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import built_fmu
+from harness import coupling
+from harness.coupled_job import SIGNALS, run_coupled
+from harness.coupled_scenario import COUPLED_DEFAULTS, SETTINGS, load_coupled_scenario
+from harness.results import read_timeseries
+from harness.scenario import PARAMETERS, ScenarioError
+from test_scenario import write
+
+TETHERSIM = Path(sys.executable).parent / "tethersim"
+SHORT = 20.0   # s of the CLI run, at the default 50 ms step: 400 steps
+
+
+def tethersim(*args, cwd):
+    return subprocess.run([str(TETHERSIM), *map(str, args)], cwd=cwd, capture_output=True,
+                          text=True, timeout=300)
+
+
+def error_of(path=None, overrides=()):
+    with pytest.raises(ScenarioError) as caught:
+        load_coupled_scenario(path, overrides)
+    return str(caught.value)
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    return {"vessel": built_fmu("Vessel"), "tether": built_fmu("TetherCage")}
+
+
+# ---------------------------------------------------------------------------------------
+# Scenarios
+# ---------------------------------------------------------------------------------------
+
+def test_default_case_and_its_keys():
+    scenario = load_coupled_scenario()
+    assert {k: scenario.values[k] for k in COUPLED_DEFAULTS} == COUPLED_DEFAULTS
+    assert scenario.master == "gauss_seidel" and scenario.master_options == {"tether_input": "path"}
+    assert scenario.step == 0.05 and scenario.duration == 3600.0
+    assert scenario.name == "coupled" and scenario.output_folder == Path("results/coupled")
+    # TetherCage keys exactly as in the TetherCage scenario, but the one the masters set
+    assert set(scenario.tether_parameters) == set(PARAMETERS) - {"ship.use_acceleration_input"}
+    assert scenario.tether_parameters["tether.length"] == 1730.0
+    # the vessel's: only those the default case sets; the rest are the FMU's own
+    assert scenario.vessel_parameters == {k[len("vessel."):]: v for k, v in COUPLED_DEFAULTS.items()
+                                          if k.startswith("vessel.")}
+    assert {"vessel.mass", "vessel.solver.max_step", "vessel.wave.kind", "coupling.tolerance",
+            "solver.max_step", "run.name"} <= set(SETTINGS)
+
+
+def test_both_toml_forms_overrides_and_the_round_trip(tmp_path):
+    dotted = write(tmp_path, "[vessel]\nwave.height = 2\nmass = 2.0e6\n[coupling]\nmaster = 'iterative'\n"
+                             "tolerance = 0.5\n[tether]\nlength = 975\n")
+    tables = write(tmp_path, "[vessel]\nmass = 2.0e6\n[vessel.wave]\nheight = 2.0\n[coupling]\n"
+                             "master = 'iterative'\ntolerance = 0.5\n[tether]\nlength = 975.0\n",
+                   name="tables.toml")
+    a, b = load_coupled_scenario(dotted), load_coupled_scenario(tables)
+    assert dict(a.values) == {**b.values, "run.name": "case"}
+    assert a.vessel_parameters["wave.height"] == 2.0 and a.vessel_parameters["mass"] == 2.0e6
+    assert a.master_options == {"tolerance": 0.5}
+    changed = load_coupled_scenario(dotted, ["vessel.wave.seed=7", "coupling.step=0.02", "run.duration=60"],
+                                    {"tether.elements": 20})
+    assert (changed.vessel_parameters["wave.seed"], changed.step, changed.duration) == (7, 0.02, 60.0)
+    assert changed.tether_parameters["tether.elements"] == 20
+    for comments in (False, True):
+        again = load_coupled_scenario(write(tmp_path, changed.to_toml(comments), "again.toml"))
+        assert dict(again.values) == dict(changed.values)
+
+
+def test_bad_scenarios_name_the_file_the_line_and_the_key(tmp_path):
+    cases = {
+        "[vessel]\n\nwave.heigth = 2\n": "line 3: vessel.wave.heigth: unknown key (did you mean "
+                                         "'vessel.wave.height'?)",
+        "[vessel.wave]\nkind = 1.5\n": "line 2: vessel.wave.kind: must be an integer",
+        "[vessel]\nmass = -1.0\n": "line 2: vessel.mass: must be > 0",        # the model's check
+        "[tether]\nelements = 0\n": "line 2: tether.elements: must be >= 1",  # the model's check
+        "[coupling]\nmaster = 'seidel'\n": "line 2: coupling.master: must be one of",
+        "[coupling]\ntolerance = 1.0\n": "line 2: coupling.tolerance: only with coupling.master = "
+                                         "'iterative'",
+        "[ship]\nuse_acceleration_input = false\n": "line 1: [ship]: unknown key",
+        "vessel = 5\n": "line 1: vessel: must be a table [vessel]",
+        "[run]\nduration = 0.01\n": "line 2: run.duration: must be at least coupling.step",
+    }
+    for text, expected in cases.items():
+        path = write(tmp_path, text)
+        assert error_of(path).startswith(f"{path}: {expected}"), (text, error_of(path))
+    assert error_of(None, ["vessel.wave.height=high"]) == \
+        "--set vessel.wave.height=high: vessel.wave.height: must be a number, got 'high'"
+
+
+def test_scenario_command_prints_the_default_case(tmp_path):
+    done = tethersim("scenario", "--coupled", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "# mass =" in done.stdout and "[coupling]" in done.stdout  # unset keys, commented out
+    printed = load_coupled_scenario(write(tmp_path, done.stdout, "coupled.toml"))
+    assert dict(printed.values) == dict(load_coupled_scenario().values)
+
+
+# ---------------------------------------------------------------------------------------
+# Runs
+# ---------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def cli_run(fmus, tmp_path_factory):
+    """tethersim coupled, fresh process: 20 s of the default case at 50 ms."""
+    work = tmp_path_factory.mktemp("coupled")
+    scenario = write(work, f"[run]\nduration = {SHORT}\n", "short.toml")
+    done = tethersim("coupled", scenario, "--vessel-fmu", fmus["vessel"], "--fmu", fmus["tether"],
+                     "--no-progress", cwd=work)
+    assert done.returncode == 0, done.stderr
+    print(f"\n{done.stdout}", end="")
+    return work, done
+
+
+def test_cli_writes_the_results_folder(cli_run):
+    work, done = cli_run
+    folder = work / "results" / "short"
+    assert done.stdout.splitlines()[0] == f"results: {Path('results/short')}"
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "interface_energy.png", "motions.png", "scenario.toml", "spectra.png", "summary.json",
+        "tension.png", "timeseries.csv"]
+    assert [p.name for p in (work / "results").iterdir() if p.name.startswith(".")] == []
+    summary = json.loads((folder / "summary.json").read_text())
+    c = summary["coupling"]
+    assert c["master"] == "gauss_seidel_path" and c["dt"] == 0.05 and c["duration"] == SHORT
+    assert c["static_tension"] == pytest.approx(43200.0 + 25.4 * 1730.0, rel=1e-9)
+    # the coupling-error indicator, consistent with its parts
+    assert c["energy_residual"] == pytest.approx(c["energy_vessel"] - c["energy_tether"], rel=1e-12)
+    assert c["energy_throughput"] > 1e4
+    assert c["energy_residual_relative"] == pytest.approx(c["energy_residual"] / c["energy_throughput"])
+    assert abs(c["energy_residual_relative"]) < 2e-2
+    assert summary["steps"] == 400 and summary["simulated_time_s"] == SHORT
+    assert summary["real_time_factor"] == pytest.approx(SHORT / summary["simulation_wall_time_s"])
+    assert summary["wall_time_s"] >= summary["simulation_wall_time_s"] > 0.0
+    assert summary["scenario"]["vessel"]["wave.height"] == 3.0
+    echo = load_coupled_scenario(folder / "scenario.toml")
+    assert dict(echo.values) == dict(load_coupled_scenario(work / "short.toml").values)
+
+    table, units = read_timeseries(folder / "timeseries.csv")   # finite numbers or an error
+    assert list(table) == ["time", *SIGNALS]
+    assert units["aframe.heave"] == "m" and units["tension.top"] == "N" and units["motion.pitch"] == "rad"
+    assert len(table["time"]) == 401 and table["time"][-1] == pytest.approx(SHORT)
+    for name in SIGNALS:
+        stats = summary["statistics"][name]
+        x = table[name]
+        assert stats["rms"] == pytest.approx(np.sqrt(np.mean(x ** 2)), rel=1e-8), name
+        assert stats["max"] == pytest.approx(x.max(), rel=1e-8, abs=1e-12), name
+    assert summary["statistics"]["aframe.heave"]["rms"] == pytest.approx(c["rms_sheave_heave"], rel=1e-12)
+    # the ship moves in the 3 m sea, the tether stays taut around its static tension
+    assert 0.3 < summary["statistics"]["aframe.heave"]["rms"] < 2.0
+    assert 0.1 < summary["statistics"]["motion.heave"]["rms"] < 2.0
+    assert np.std(table["wave.elevation"]) > 0.3
+    assert 0.3 < table["tension.top"].min() / c["static_tension"] < 1.0 < table["tension.top"].max() / \
+        c["static_tension"] < 1.7
+
+
+def test_cli_errors_exit_2_in_one_line_and_write_nothing(tmp_path):
+    bad = write(tmp_path, "[vessel]\nwave.heading = 'north'\n")
+    done = tethersim("coupled", bad, cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        f"tethersim: error: {bad}: line 2: vessel.wave.heading: must be a number, got 'north'"]
+    done = tethersim("coupled", "--vessel-fmu", "missing.fmu", "--duration", "1", cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        f"tethersim: error: {(tmp_path / 'missing.fmu').resolve()}: FMU not found (build it with "
+        f"'./build.sh fmus')"]
+    assert not (tmp_path / "results").exists()
+
+
+def test_harness_run_equals_a_direct_master_call(fmus):
+    """In this process (conftest imported the project's models, fmu_src, pythonfmu):
+    the iterative master with a tolerance, 5 s, arrays bit for bit."""
+    values = {"coupling.master": "iterative", "coupling.tolerance": 0.5, "run.duration": 5.0,
+              "tether.elements": 20}
+    result = run_coupled(None, values, vessel_fmu=fmus["vessel"], tether_fmu=fmus["tether"], write=False)
+    scenario = result.scenario
+    direct = coupling.run_iterative(fmus["vessel"], fmus["tether"], 5.0, 0.05, scenario.vessel_parameters,
+                                    scenario.tether_parameters, tolerance=0.5)
+    assert result.folder is None and result.summary["files"] == []
+    for name in ("sheave", "tension", "tension_input", "cage_heave", "iterations", "residual"):
+        assert np.array_equal(getattr(result.run, name), getattr(direct, name)), name
+    for name in SIGNALS[6:]:
+        assert np.array_equal(result[name], direct.vessel_outputs[name]), name
+    assert result.summary["coupling"] == direct.summary()
+    assert result.summary["coupling"]["steps_not_converged"] == 0
+    assert np.array_equal(result["aframe.heave"], direct.sheave[:, 0])
+
+
+def test_a_failing_run_leaves_the_previous_folder(fmus, tmp_path, monkeypatch):
+    from harness import coupled_job
+
+    target = tmp_path / "out"
+    target.mkdir()
+    (target / "previous.txt").write_text("complete")
+
+    def broken(*_):
+        raise RuntimeError("plotting failed")
+
+    monkeypatch.setattr(coupled_job, "figures", broken)
+    with pytest.raises(RuntimeError, match="plotting failed"):
+        run_coupled(None, {"run.duration": 0.5}, target, vessel_fmu=fmus["vessel"],
+                    tether_fmu=fmus["tether"])
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+    assert [p.name for p in target.iterdir()] == ["previous.txt"]
