@@ -101,45 +101,56 @@ gives it relative to ``energy_throughput``, the positive part of the work of the
 tension on the vessel. Measured (same case): Jacobi 1.8e-5, GS-end 6.4e-4, GS-path
 7.5e-5 of the throughput. It reacts to the tether's wrong path (GS-end) but hardly to the
 zero-order hold of the tension, which both sides account alike: it is a consistency
-indicator, not a bound on the splitting error (a monolithic reference is needed for
-that; issue 5, not done yet).
+indicator, not a bound on the splitting error. Over 1 h of the default case (JONSWAP Hs
+3 m, Tp 9 s, GS-path at 50 ms) it stays at −5.5e-4 of the throughput; it grows when the
+tether nears slack and the tension jumps within a step (−0.3 in a run with parametric
+roll, before the default ship had roll damping).
 
-Iterative vs Jacobi (tests, default ship, regular waves 2 m / 8 s, 20 s): rms difference
-against Jacobi at a 4× smaller step (5 ms; no monolithic reference yet), relative to the
-fluctuation: tension iterative 1.65 % vs Jacobi 1.82 %, cage heave 0.88 % vs 1.07 %,
-sheave heave 0.062 % vs 0.067 % — closer, but the margin is small because most of that
-difference is the FMUs' own step-size dependence and the 5 ms Jacobi's own splitting
-error, not the coupling at 20 ms. Energy residual: iterative 3.9e-5 of the throughput.
+Against the monolithic reference (:mod:`models.coupled_reference`: the same models
+advanced together at 10 ms with the interface solved within each step), default case,
+60 s, at 50 ms (tests/test_coupling_reference.py): rms dynamic tension GS-path −0.28 %,
+Jacobi +0.45 %, iterative −0.32 %; rms cage heave −0.25 %, −0.40 %, −0.22 %; point-wise
+rms difference relative to the fluctuation, tension 0.85 %, 1.63 %, 0.84 %, cage heave
+0.57 %, 0.86 %, 0.53 %. GS-path, as cheap as Jacobi, is the default master of
+``tethersim coupled``.
 
 Light vessel (12 × 5 m box, 1.25 m design draft, 76.9 t = ρV; the 87 kN tether sinks it a
 further ~0.14 m; 1 m freeboard; same tether and cage; moorings 2e4 N/m surge and sway,
 1e6 N·m/rad yaw), 60 s of 2 m / 8 s regular waves (tests): all four masters (Jacobi, GS-end,
 GS-path, iterative) stay finite and bounded at 10 ms AND at 50 ms (tension within
 0.54–1.35 of static, rms dynamic tension 14.4–14.7 kN, rms sheave heave 0.75 m). Against
-the iterative master at 10 ms (rms difference relative to the fluctuation), at 50 ms:
+the monolithic reference at 10 ms (rms difference relative to the fluctuation), at 50 ms:
 tension iterative 1.06 %, GS-path 1.21 %, Jacobi 2.51 %, GS-end 4.30 %; cage heave 0.52 %,
-0.62 %, 1.52 %, 3.70 %. So with this 1730 m tether the vessel–tether coupling is not
+0.62 %, 1.52 %, 3.70 %; the rms dynamic tension of the iterative master within 0.12 % of
+the reference's. (The iterative master at 10 ms solves the reference's step equations
+and equals it to 2e-8.) So with this 1730 m tether the vessel–tether coupling is not
 strong enough to destabilise the explicit masters at 50 ms even for a 77 t boat: the
 difference between the masters at 50 ms is accuracy, not stability. A 40 s probe (not a
 test) at 100 and 200 ms found Jacobi, GS-path and the iterative master still bounded
 (Jacobi's rms dynamic tension +5.7 % over the iterative's at 200 ms; the iterative
 master converged every step, 2.5 step pairs on average).
 
+Recorded besides the interface: every other output of the vessel (``motion.*`` and
+their velocities, ``wave.elevation``) at each communication point,
+``CoupledRun.vessel_outputs``. ``progress``: a tqdm bar on stderr (None: only when stderr
+is a terminal, and only once the run has taken a few seconds).
+
 FMUs: pythonfmu FMUs run in this interpreter and put their resources folder first on
-``sys.path``; call the masters in a fresh process, or in one that has already imported
-the project's own ``models``, ``fmu_src`` and ``pythonfmu`` packages.
+``sys.path`` (:meth:`Slave.close` takes it off again); call the masters in a fresh
+process, or in one that has already imported the project's own ``models``, ``fmu_src``
+and ``pythonfmu`` packages.
 """
 from __future__ import annotations
 
 import shutil
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from harness.fmu_runner import set_by_name
+from harness.fmu_runner import forget_resources, progress_bar, set_by_name
 
 SHEAVE = ("aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration")
 TETHER_IN = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
@@ -179,6 +190,7 @@ class Slave:
             self.fmu.terminate()
             self.fmu.freeInstance()
         finally:
+            forget_resources(self.dir)
             if self._owns_dir:
                 shutil.rmtree(self.dir, ignore_errors=True)
 
@@ -190,7 +202,9 @@ class CoupledRun:
 
     ``sheave`` (n+1, 3): Vessel's outputs; ``tether_input`` (n, 3): what TetherCage was
     given for step k; ``tension`` (n+1,): TetherCage's output; ``tension_input`` (n,):
-    what Vessel was given for step k; ``cage_heave`` (n+1,)."""
+    what Vessel was given for step k; ``cage_heave`` (n+1,); ``vessel_outputs``: every
+    other Vessel output by name (``motion.heave`` …, ``wave.elevation``), (n+1,) each, in
+    the FMU's units."""
     master: str
     dt: float
     time: np.ndarray
@@ -206,6 +220,7 @@ class CoupledRun:
     iterations: np.ndarray | None = None   # (n,) iterative master: FMU step pairs per step
     residual: np.ndarray | None = None     # (n,) iterative master: |r| accepted at each step [N]
     tolerance: float | None = None         # iterative master: the |r| it had to reach [N]
+    vessel_outputs: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def energy_residual(self) -> float:
@@ -230,17 +245,27 @@ class CoupledRun:
                 "residual_max": float(np.max(self.residual))}
 
 
-def _energies(run: CoupledRun) -> None:
+def step_energies(run: CoupledRun) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per communication step k (n,) [J]: the work through the interface seen from the
+    vessel and from the tether (module docstring; positive from vessel into tether), and
+    the positive part of the dynamic tension's work on the sheave (the throughput).  Their
+    sums are ``energy_vessel``, ``energy_tether`` and ``energy_throughput``."""
     dt = run.dt
     h = run.sheave[:, 0]
-    run.energy_vessel = float(np.sum(run.tension_input * np.diff(h)))
+    vessel = run.tension_input * np.diff(h)
     v0 = run.tether_input[:, 1]
     v1 = v0 + run.tether_input[:, 2] * dt
     p0, p1 = run.tension[:-1] * v0, run.tension[1:] * v1
-    run.energy_tether = float(np.sum(0.5 * dt * (p0 + p1)))
+    tether = 0.5 * dt * (p0 + p1)
     # one-way throughput: work of the dynamic tension on the sheave, positive part
     dyn = (run.tension_input - run.static_tension) * np.diff(h)
-    run.energy_throughput = float(np.sum(np.clip(dyn, 0.0, None)))
+    return vessel, tether, np.clip(dyn, 0.0, None)
+
+
+def _energies(run: CoupledRun) -> None:
+    vessel, tether, throughput = step_energies(run)
+    run.energy_vessel, run.energy_tether = float(np.sum(vessel)), float(np.sum(tether))
+    run.energy_throughput = float(np.sum(throughput))
 
 
 def _setup(vessel_fmu, tether_fmu, vessel_params, tether_params):
@@ -256,73 +281,94 @@ def _setup(vessel_fmu, tether_fmu, vessel_params, tether_params):
     return vessel, tether, static
 
 
+def _other_outputs(vessel) -> list[str]:
+    """The vessel's Real outputs other than the sheave's, in model-description order."""
+    return [v.name for v in vessel.md.modelVariables
+            if v.causality == "output" and v.type == "Real" and v.name not in SHEAVE]
+
+
 def _recording(vessel, tether, n: int):
-    """Value references (vessel out, vessel in, tether out, tether in) and the arrays of an
-    n-step run — sheave (n+1, 3), tension and cage heave (n+1), tether inputs (n, 3) and
-    vessel tension input (n) — with the first samples read."""
-    refs = (vessel.vr(SHEAVE), vessel.vr([TENSION_IN]), tether.vr([TENSION_OUT, "cage.heave"]), tether.vr(TETHER_IN))
+    """Value references (vessel out, vessel in, tether out, tether in, vessel's other
+    outputs) and the arrays of an n-step run — sheave (n+1, 3), tension and cage heave
+    (n+1), tether inputs (n, 3), vessel tension input (n) and the vessel's other outputs
+    (n+1, m) — with the first samples read."""
+    refs = (vessel.vr(SHEAVE), vessel.vr([TENSION_IN]), tether.vr([TENSION_OUT, "cage.heave"]), tether.vr(TETHER_IN),
+            vessel.vr(_other_outputs(vessel)))
     sheave, tension, cage = np.empty((n + 1, 3)), np.empty(n + 1), np.empty(n + 1)
-    sheave[0] = vessel.fmu.getReal(refs[0])
+    other = np.empty((n + 1, len(refs[4])))
+    sheave[0], other[0] = vessel.fmu.getReal(refs[0]), vessel.fmu.getReal(refs[4])
     tension[0], cage[0] = tether.fmu.getReal(refs[2])
-    return refs, sheave, tension, cage, np.empty((n, 3)), np.empty(n)
+    return refs, sheave, tension, cage, np.empty((n, 3)), np.empty(n), other
 
 
-def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input="end"):
+def _progress(master: str, n: int, dt: float, progress: bool | None):
+    return progress_bar(n, f"coupled {master} {n * dt:g} s", progress)
+
+
+def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input="end",
+         progress=None):
     if tether_input not in ("end", "path"):
         raise ValueError(f"tether_input must be 'end' or 'path', got {tether_input!r}")
     n = int(round(duration / dt))
     vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
+    name = master if master == "jacobi" else f"gauss_seidel_{tether_input}"
     try:
-        (v_out, v_in, t_out, t_in), sheave, tension, cage, tin, tension_in = _recording(vessel, tether, n)
+        (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other = _recording(vessel, tether, n)
+        names = _other_outputs(vessel)
         vstep, tstep = vessel.fmu.doStep, tether.fmu.doStep
         vset, tset, vget, tget = vessel.fmu.setReal, tether.fmu.setReal, vessel.fmu.getReal, tether.fmu.getReal
-        for k in range(n):
-            t = k * dt
-            tension_in[k] = tension[k]
-            vset(v_in, [tension[k]])
-            if master == "jacobi":
-                tin[k] = sheave[k]
-                tset(t_in, list(tin[k]))
-                vstep(t, dt)
-                tstep(t, dt)
-                sheave[k + 1] = vget(v_out)
-            else:
-                vstep(t, dt)
-                sheave[k + 1] = vget(v_out)
-                if tether_input == "end":
-                    tin[k] = sheave[k + 1]
+        with _progress(name, n, dt, progress) as bar:
+            for k in range(n):
+                t = k * dt
+                tension_in[k] = tension[k]
+                vset(v_in, [tension[k]])
+                if master == "jacobi":
+                    tin[k] = sheave[k]
+                    tset(t_in, list(tin[k]))
+                    vstep(t, dt)
+                    tstep(t, dt)
+                    sheave[k + 1] = vget(v_out)
                 else:
-                    tin[k] = (sheave[k, 0], sheave[k, 1], (sheave[k + 1, 1] - sheave[k, 1]) / dt)
-                tset(t_in, list(tin[k]))
-                tstep(t, dt)
-            tension[k + 1], cage[k + 1] = tget(t_out)
+                    vstep(t, dt)
+                    sheave[k + 1] = vget(v_out)
+                    if tether_input == "end":
+                        tin[k] = sheave[k + 1]
+                    else:
+                        tin[k] = (sheave[k, 0], sheave[k, 1], (sheave[k + 1, 1] - sheave[k, 1]) / dt)
+                    tset(t_in, list(tin[k]))
+                    tstep(t, dt)
+                tension[k + 1], cage[k + 1] = tget(t_out)
+                other[k + 1] = vget(x_out)
+                bar.update()
     finally:
         vessel.close()
         tether.close()
-    name = master if master == "jacobi" else f"gauss_seidel_{tether_input}"
-    run = CoupledRun(name, dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static)
+    run = CoupledRun(name, dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static,
+                     vessel_outputs=dict(zip(names, other.T)))
     _energies(run)
     return run
 
 
 def run_jacobi(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_params: dict | None = None,
-               tether_params: dict | None = None) -> CoupledRun:
+               tether_params: dict | None = None, progress: bool | None = None) -> CoupledRun:
     """Jacobi master (see the module docstring): both FMUs step from the values exchanged
     at the start of each step; same algorithm as libcosim's fixed-step algorithm."""
-    return _run("jacobi", vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params)
+    return _run("jacobi", vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, progress=progress)
 
 
 def run_gauss_seidel(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_params: dict | None = None,
-                     tether_params: dict | None = None, tether_input: str = "end") -> CoupledRun:
+                     tether_params: dict | None = None, tether_input: str = "end",
+                     progress: bool | None = None) -> CoupledRun:
     """Gauss–Seidel master, vessel first (see the module docstring for ``tether_input``:
     ``"end"`` the sheave state at the end of the vessel's step, one to one; ``"path"``
     start-of-step heave and velocity with the step's mean acceleration)."""
-    return _run("gauss_seidel", vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input)
+    return _run("gauss_seidel", vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input,
+                progress)
 
 
 def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_params: dict | None = None,
                   tether_params: dict | None = None, tolerance: float | None = None, max_iterations: int = 20,
-                  omega0: float = 0.5) -> CoupledRun:
+                  omega0: float = 0.5, progress: bool | None = None) -> CoupledRun:
     """Iterative master with rollback (see the module docstring): each step, save both
     FMUs' states, step the vessel with a trial tension ``T`` held over the step, step the
     tether along the sheave's path (``tether_input="path"``), restore and repeat until the
@@ -334,46 +380,50 @@ def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_par
     vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
     tol = 1e-6 * abs(static) if tolerance is None else float(tolerance)
     try:
-        (v_out, v_in, t_out, t_in), sheave, tension, cage, tin, tension_in = _recording(vessel, tether, n)
+        (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other = _recording(vessel, tether, n)
+        names = _other_outputs(vessel)
         iterations, residual = np.zeros(n, dtype=int), np.empty(n)
         vf, tf = vessel.fmu, tether.fmu
         omega = omega0
-        for k in range(n):
-            t = k * dt
-            s_v, s_t = vf.getFMUstate(), tf.getFMUstate()
-            # predictor: the step-mean tension extrapolated from the last two accepted steps
-            T = tension[k] if k == 0 else (2 * tension_in[k - 1] - tension_in[k - 2] if k > 1 else tension_in[0])
-            r_prev = None
-            for i in range(max_iterations):
-                if i:
-                    vf.setFMUstate(s_v)
-                    tf.setFMUstate(s_t)
-                vf.setReal(v_in, [T])
-                vf.doStep(t, dt)
-                end = vf.getReal(v_out)
-                path = (sheave[k, 0], sheave[k, 1], (end[1] - sheave[k, 1]) / dt)
-                tf.setReal(t_in, list(path))
-                tf.doStep(t, dt)
-                T1, c1 = tf.getReal(t_out)
-                r = 0.5 * (tension[k] + T1) - T
-                iterations[k] = i + 1
-                if abs(r) <= tol or not np.isfinite(r) or i == max_iterations - 1:
-                    break
-                if r_prev is not None and r != r_prev:
-                    omega = -omega * r_prev / (r - r_prev)   # scalar Aitken = secant
-                    if not np.isfinite(omega):
-                        omega = omega0
-                r_prev = r
-                T = T + omega * r
-            vf.freeFMUstate(s_v)
-            tf.freeFMUstate(s_t)
-            tension_in[k], residual[k], tin[k] = T, abs(r), path
-            sheave[k + 1], tension[k + 1], cage[k + 1] = end, T1, c1
+        with _progress("iterative", n, dt, progress) as bar:
+            for k in range(n):
+                t = k * dt
+                s_v, s_t = vf.getFMUstate(), tf.getFMUstate()
+                # predictor: the step-mean tension extrapolated from the last two accepted steps
+                T = tension[k] if k == 0 else (2 * tension_in[k - 1] - tension_in[k - 2] if k > 1 else tension_in[0])
+                r_prev = None
+                for i in range(max_iterations):
+                    if i:
+                        vf.setFMUstate(s_v)
+                        tf.setFMUstate(s_t)
+                    vf.setReal(v_in, [T])
+                    vf.doStep(t, dt)
+                    end = vf.getReal(v_out)
+                    path = (sheave[k, 0], sheave[k, 1], (end[1] - sheave[k, 1]) / dt)
+                    tf.setReal(t_in, list(path))
+                    tf.doStep(t, dt)
+                    T1, c1 = tf.getReal(t_out)
+                    r = 0.5 * (tension[k] + T1) - T
+                    iterations[k] = i + 1
+                    if abs(r) <= tol or not np.isfinite(r) or i == max_iterations - 1:
+                        break
+                    if r_prev is not None and r != r_prev:
+                        omega = -omega * r_prev / (r - r_prev)   # scalar Aitken = secant
+                        if not np.isfinite(omega):
+                            omega = omega0
+                    r_prev = r
+                    T = T + omega * r
+                vf.freeFMUstate(s_v)
+                tf.freeFMUstate(s_t)
+                tension_in[k], residual[k], tin[k] = T, abs(r), path
+                sheave[k + 1], tension[k + 1], cage[k + 1] = end, T1, c1
+                other[k + 1] = vf.getReal(x_out)   # the vessel as the accepted (last) trial left it
+                bar.update()
     finally:
         vessel.close()
         tether.close()
     run = CoupledRun("iterative", dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static,
-                     iterations=iterations, residual=residual, tolerance=tol)
+                     iterations=iterations, residual=residual, tolerance=tol, vessel_outputs=dict(zip(names, other.T)))
     _energies(run)
     return run
 

@@ -161,15 +161,13 @@ ITER_DURATION = 20.0
 
 @pytest.fixture(scope="module")
 def iterative_runs(fmus, tmp_path_factory):
-    """Default ship, 20 s of the WAVES case: the iterative master and Jacobi at DT, Jacobi at DT/4."""
-    base = {**fmus, "duration": ITER_DURATION, "vessel_params": WAVES}
-    coarse = _run("harness", {**base, "dt": DT, "masters": ["iterative", "jacobi"]}, tmp_path_factory, "iter")
-    fine = _run("harness", {**base, "dt": DT / 4, "masters": ["jacobi"]}, tmp_path_factory, "iter_fine")
-    return coarse, fine
+    """Default ship, 20 s of the WAVES case: the iterative master and Jacobi at DT."""
+    spec = {**fmus, "duration": ITER_DURATION, "vessel_params": WAVES, "dt": DT, "masters": ["iterative", "jacobi"]}
+    return _run("harness", spec, tmp_path_factory, "iter")
 
 
 def test_iterative_master_converges_every_step(iterative_runs):
-    (summary, runs), _ = iterative_runs
+    summary, runs = iterative_runs
     s = summary["iterative"]
     it, res = runs["iterative.iterations"], runs["iterative.residual"]
     print(f"iterative, default ship, {DT * 1e3:.0f} ms: tolerance {s['tolerance']:.3g} N, iterations per step "
@@ -184,23 +182,6 @@ def test_iterative_master_converges_every_step(iterative_runs):
     # the accepted interface value is the step mean of the tether's tension, to tolerance
     T, T_in = runs["iterative.tension"], runs["iterative.tension_input"]
     assert np.max(np.abs(0.5 * (T[:-1] + T[1:]) - T_in)) <= s["tolerance"]
-
-
-def test_iterative_master_is_closer_than_jacobi_to_a_finer_jacobi_run(iterative_runs):
-    """No monolithic reference yet: Jacobi at DT/4 stands in for it. The iterative master
-    at DT must be closer to it than Jacobi at DT (tension, cage heave, sheave heave)."""
-    (_, runs), (_, fine) = iterative_runs
-    ref = {key: fine[f"jacobi.{key}"][::4] for key in ("tension", "cage_heave")}
-    ref["sheave"] = fine["jacobi.sheave"][::4, 0]
-    diffs = {}
-    for master in ("iterative", "jacobi"):
-        got = {"tension": runs[f"{master}.tension"], "cage_heave": runs[f"{master}.cage_heave"],
-               "sheave": runs[f"{master}.sheave"][:, 0]}
-        diffs[master] = {key: _rel_rms(got[key], ref[key]) for key in ref}
-        print(f"{master} at {DT * 1e3:.0f} ms vs Jacobi at {DT * 250:.0f} ms: " +
-              ", ".join(f"{key} {d:.3%}" for key, d in diffs[master].items()))
-    for key in ("tension", "cage_heave", "sheave"):
-        assert diffs["iterative"][key] < diffs["jacobi"][key], key
 
 
 def test_iterative_master_reports_the_steps_it_could_not_converge(fmus, tmp_path_factory):
@@ -270,17 +251,37 @@ def test_light_vessel_masters_stay_stable(light_runs, dt):
     assert summary["iterative"]["iterations_max"] <= 5
 
 
-def test_light_vessel_iterative_at_50_ms_is_closest_to_the_10_ms_run(light_runs):
-    """Reference: the iterative master at 10 ms (no monolithic reference yet). At 50 ms the
-    iterative master is closer to it than Jacobi and the one-to-one Gauss–Seidel."""
+@pytest.fixture(scope="module")
+def light_reference(light_vessel):
+    """The monolithic reference (models.coupled_reference) of the light vessel case at
+    10 ms, from the workboat FMU's own resources, sampled every 50 ms."""
+    from test_coupling_reference import vessel_setup
+    from models.coupled_reference import MonolithicReference
+    db, params, members = vessel_setup(light_vessel, LIGHT_WAVES)
+    return MonolithicReference(db, params, members=members).run(LIGHT_DURATION, 0.01, every=5)
+
+
+def test_light_vessel_iterative_at_50_ms_matches_the_monolithic_reference(light_runs, light_reference):
+    """Case 2: against the monolithic reference at 10 ms, the iterative master at 50 ms
+    has its rms dynamic tension and rms cage heave within 1 %; point-wise it is the
+    closest of the masters (the figures of all masters are printed). Cross-check of the
+    two implementations: the iterative master through the FMUs at 10 ms solves the same
+    step equations as the reference at 10 ms, and equals it to 1e-4 of the fluctuation."""
+    from test_coupling_reference import rel_rms_difference, rms_dynamic
+    ref = light_reference
     (_, fine), (_, coarse) = light_runs[0.01], light_runs[0.05]
-    step = 5
-    ref_t, ref_c = fine["iterative.tension"][::step], fine["iterative.cage_heave"][::step]
-    diffs = {}
+    same = (rel_rms_difference(fine["iterative.tension"][::5], ref.tension),
+            rel_rms_difference(fine["iterative.cage_heave"][::5], ref.cage_heave))
+    print(f"light vessel, iterative master at 10 ms vs reference at 10 ms: {same[0]:.1e}, {same[1]:.1e}")
+    assert max(same) < 1e-4
+    pointwise = {}
     for key in LIGHT_MASTERS:
-        diffs[key] = (_rel_rms(coarse[f"{key}.tension"], ref_t), _rel_rms(coarse[f"{key}.cage_heave"], ref_c))
-        print(f"light vessel, {key} at 50 ms vs iterative at 10 ms: tension {diffs[key][0]:.2%}, "
-              f"cage heave {diffs[key][1]:.2%}")
+        tension, cage = coarse[f"{key}.tension"], coarse[f"{key}.cage_heave"]
+        rms = (rms_dynamic(tension) / rms_dynamic(ref.tension) - 1, rms_dynamic(cage) / rms_dynamic(ref.cage_heave) - 1)
+        pointwise[key] = (rel_rms_difference(tension, ref.tension), rel_rms_difference(cage, ref.cage_heave))
+        print(f"light vessel, {key} at 50 ms vs reference: rms tension {rms[0]:+.3%}, rms cage heave {rms[1]:+.3%}; "
+              f"point-wise {pointwise[key][0]:.2%}, {pointwise[key][1]:.2%}")
+        if key == "iterative":
+            assert max(map(abs, rms)) < 0.01
     for key in ("jacobi", "gauss_seidel:end"):
-        assert diffs["iterative"][0] < diffs[key][0] and diffs["iterative"][1] < diffs[key][1], key
-    assert diffs["iterative"][0] < 0.02 and diffs["iterative"][1] < 0.01
+        assert pointwise["iterative"][0] < pointwise[key][0] and pointwise["iterative"][1] < pointwise[key][1], key

@@ -1,0 +1,108 @@
+"""Coupled-run speed (issue 5): 1 h of the default case — default ship (Vessel.fmu) +
+ROPOS at 1730 m (TetherCage.fmu), JONSWAP Hs 3 m, Tp 9 s, head seas, soft moorings — at
+the 50 ms communication step, for each master of harness.coupling. Goal: the default
+master (Gauss–Seidel with the sheave path) ≥ 50× real time.
+
+Each master runs in a fresh process (pythonfmu FMUs run in the host's interpreter), so
+the figures include FMU loading and initialisation (printed separately from the loop
+where the run reports it). ``--duration`` shorter than 1 h is extrapolated linearly (the
+cost per step does not depend on time). Also printed: what the Vessel and TetherCage
+FMUs cost alone for the same steps, from a run that steps each FMU with held inputs, so
+the master's own overhead can be read off.
+
+    .venv/bin/python benchmarks/coupled_benchmark.py [--duration 3600] [--masters gauss_seidel:path,jacobi,iterative]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DT = 0.05
+ONE_HOUR = 3600.0
+SEA = {"wave.kind": 2, "wave.height": 3.0, "wave.period": 9.0, "wave.gamma": 3.3, "wave.heading": 180.0,
+       "wave.seed": 1, "mooring.surge_stiffness": 1e4, "mooring.sway_stiffness": 1e4,
+       "mooring.yaw_stiffness": 3e6}
+
+RUN = r"""
+import json, sys, time
+sys.path.insert(0, sys.argv[1])
+from harness import coupling
+spec = json.loads(sys.argv[2])
+master, _, variant = spec["master"].partition(":")
+kwargs = {"tether_input": variant} if variant else {}
+start = time.perf_counter()
+run = coupling.MASTERS[master](spec["vessel"], spec["tether"], spec["duration"], spec["dt"], spec["sea"], **kwargs)
+wall = time.perf_counter() - start
+s = run.summary()
+print(json.dumps({"wall": wall, "steps": len(run.time) - 1, "rms_tension_dynamic": s["rms_tension_dynamic"],
+                  "rms_sheave_heave": s["rms_sheave_heave"], "energy_residual_relative": s["energy_residual_relative"],
+                  "iterations_mean": s.get("iterations_mean")}))
+"""
+
+ALONE = r"""
+import json, sys, time
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+path, name, inputs, duration, dt = sys.argv[1], sys.argv[2], json.loads(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5])
+md = read_model_description(path)
+vr = {v.name: v.valueReference for v in md.modelVariables}
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName="alone")
+fmu.instantiate(); fmu.setupExperiment(startTime=0.0); fmu.enterInitializationMode()
+for key, value in json.loads(sys.argv[6]).items():
+    (fmu.setInteger if isinstance(value, int) and not isinstance(value, bool) else fmu.setReal)([vr[key]], [value])
+fmu.exitInitializationMode()
+refs, values = [vr[k] for k in inputs], list(inputs.values())
+steps = int(round(duration / dt))
+start = time.perf_counter()
+for k in range(steps):
+    fmu.setReal(refs, values)
+    fmu.doStep(k * dt, dt)
+wall = time.perf_counter() - start
+fmu.terminate(); fmu.freeInstance()
+print(json.dumps({"wall": wall, "steps": steps}))
+"""
+
+
+def fresh(code: str, *args: str) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, cwd=tmp)
+    if proc.returncode != 0:
+        raise SystemExit(f"run failed (exit {proc.returncode}):\n{proc.stderr[-2000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=ONE_HOUR, help="simulated s per run (default 3600)")
+    parser.add_argument("--masters", default="gauss_seidel:path,jacobi,gauss_seidel:end,iterative")
+    parser.add_argument("--fmu-dir", type=Path, default=ROOT / "build" / "fmu")
+    args = parser.parse_args()
+    vessel, tether = str(args.fmu_dir / "Vessel.fmu"), str(args.fmu_dir / "TetherCage.fmu")
+    note = "" if args.duration >= ONE_HOUR else f" (from {args.duration:g} s, extrapolated)"
+    print(f"default case, {DT * 1e3:.0f} ms steps, {args.duration:g} s simulated per run{note}")
+    for name, path, inputs, params in (
+            ("Vessel alone", vessel, {"aframe.tether_tension": 87142.0}, SEA),
+            ("TetherCage alone", tether, {"ship.heave": 0.0, "ship.heave_velocity": 0.0}, {})):
+        r = fresh(ALONE, path, name, json.dumps(inputs), str(args.duration), str(DT), json.dumps(params))
+        print(f"  {name:18s} {r['steps'] * DT / r['wall']:7.1f}x real time, "
+              f"{1e3 * r['wall'] / r['steps']:.3f} ms per step")
+    for master in args.masters.split(","):
+        spec = {"master": master, "vessel": vessel, "tether": tether, "duration": args.duration, "dt": DT, "sea": SEA}
+        r = fresh(RUN, str(ROOT), json.dumps(spec))
+        rtf = r["steps"] * DT / r["wall"]
+        extra = f", {r['iterations_mean']:.2f} step pairs per step" if r["iterations_mean"] else ""
+        print(f"  {master:18s} {rtf:7.1f}x real time, {1e3 * r['wall'] / r['steps']:.3f} ms per step, "
+              f"1 h in {ONE_HOUR / rtf / 60:.1f} min{extra}; rms dynamic tension {r['rms_tension_dynamic']:.0f} N, "
+              f"rms sheave heave {r['rms_sheave_heave']:.3f} m, energy residual "
+              f"{r['energy_residual_relative']:.1e}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
