@@ -11,7 +11,8 @@ than 3 h is extrapolated linearly to 3 h (the cost per step does not depend on t
 The capytaine time is the wall time of the BEM solution stored in the database
 (measured when it was built; ``--fresh`` solves it again, uncached). Goals (issue 4):
 non-linear ≥ 100×, linear ≥ 1000× real time. Wall-clock figures: on a shared machine
-take the best of a few runs (``--repeat``).
+take the best of a few runs (``--repeat``). Last measured (600 s, best of 3, loaded 2-core
+machine): non-linear 53.2× real time (0.94 ms per step), linear 1194× (42 µs per step).
 
     .venv/bin/python benchmarks/vessel_benchmark.py [--duration 600] [--repeat 3] [--fresh]
 """

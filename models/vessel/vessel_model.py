@@ -193,8 +193,10 @@ class VesselModel:
         self._c_hs = lin.hydrostatics.restoring_matrix()
         self._inv_mass = np.linalg.inv(lin.mass_matrix + lin.added_mass_inf)
         self._system = self._linear_system(*lin.radiation_state_space())
+        self._accelerations = np.ascontiguousarray(self._system[6:12])    # rows of ẍ in S
         self._propagators: dict[float, tuple[np.ndarray, ...]] = {}
         self._arm = np.array([params.aframe_x, params.aframe_y, params.aframe_z]) - self.cog
+        self._arm_xyz = tuple(self._arm.tolist())
         self.morison = (MorisonDrag(members, self.cog, db.rho, params.nonlinear)
                         if members and params.morison_enabled else None)
         self.nonlinear = NonlinearFroudeKrylov(db.hull(), self.cog, db.rho, db.g) if params.nonlinear else None
@@ -207,6 +209,7 @@ class VesselModel:
             raise ParameterError("mass", f"the vessel cannot float: {err}") from None
         self.equilibrium = rest_pose
         self.aframe_mean = self._aframe_position(rest_pose)
+        self._aframe_rest = float(self.cog[2] - self.aframe_mean[2])     # aframe.heave = this + z_G + (R·r_A)_z
         pose = rest_pose + np.array([0, 0, params.initial_heave, params.initial_roll, params.initial_pitch, 0])
         self.time = 0.0
         self.state = np.concatenate([pose, np.zeros(len(self._system) - 6)])
@@ -227,14 +230,19 @@ class VesselModel:
             raise ParameterError("wave.heading", str(err)) from None
 
     # ------------------------------------------------------------------ forces
-    def tether_force(self, pose: np.ndarray, tension: float) -> np.ndarray:
-        """(6,) vertical pull −T e_z at the sheave and its moment about G (N, N·m)."""
+    def _sheave_arm(self, pose: np.ndarray) -> tuple[float, float, float]:
+        """R·r_A (m, earth axes): the sheave from G at ``pose`` (R: kinematics.rotation_matrix)."""
         roll, pitch, yaw = pose[3:6].tolist()
         cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
         cy, sy = math.cos(yaw), math.sin(yaw)
-        ax, ay, az = self._arm                  # x, y of R·r_A (R: kinematics.rotation_matrix)
-        rx = cy * cp * ax + (cy * sp * sr - sy * cr) * ay + (cy * sp * cr + sy * sr) * az
-        ry = sy * cp * ax + (sy * sp * sr + cy * cr) * ay + (sy * sp * cr - cy * sr) * az
+        ax, ay, az = self._arm_xyz
+        return (cy * cp * ax + (cy * sp * sr - sy * cr) * ay + (cy * sp * cr + sy * sr) * az,
+                sy * cp * ax + (sy * sp * sr + cy * cr) * ay + (sy * sp * cr - cy * sr) * az,
+                -sp * ax + cp * sr * ay + cp * cr * az)
+
+    def tether_force(self, pose: np.ndarray, tension: float) -> np.ndarray:
+        """(6,) vertical pull −T e_z at the sheave and its moment about G (N, N·m)."""
+        rx, ry, _ = self._sheave_arm(pose)
         return np.array([0.0, 0.0, -tension, -ry * tension, rx * tension, 0.0])
 
     def _linear_system(self, ra: np.ndarray, rb: np.ndarray, rc: np.ndarray) -> np.ndarray:
@@ -274,11 +282,6 @@ class VesselModel:
         if self.morison is not None:
             f += self.morison.force(y[:6], y[6:12], t, self.waves)
         return f
-
-    def _rates(self, t: float, y: np.ndarray, tension: float, correction: np.ndarray) -> np.ndarray:
-        rates = self._system @ y
-        rates[6:12] += self._inv_mass @ (self._forcing(t, y, tension, correction) + self._wave_force(self._x_all, t))
-        return rates
 
     def _propagator(self, h: float) -> tuple[np.ndarray, ...]:
         """Exact step h of ẏ = S·y + E·(f₀ + (f₁ − f₀)τ/h + Re Σ_j p_j(t₀) e^{−iω_j τ} X_j),
@@ -335,15 +338,16 @@ class VesselModel:
         self._finish_step(tension)
 
     def _finish_step(self, tension: float) -> None:
-        """Acceleration and A-frame outputs at the end of a step."""
-        self.acceleration = self._rates(self.time, self.state, tension, self._correction)[6:12]
-        rx, ry, rz = rotation_matrix(*self.pose[3:]) @ self._arm
-        wx, wy, wz = self.velocity[3:]
-        a = self.acceleration
+        """Acceleration ẍ = S₆:₁₂·y + (M+A∞)⁻¹(f + F_w) and A-frame outputs at the end of a step."""
+        t, y = self.time, self.state
+        forces = self._forcing(t, y, tension, self._correction) + self._wave_force(self._x_all, t)
+        self.acceleration = self._accelerations @ y + self._inv_mass @ forces
+        rx, ry, rz = self._sheave_arm(y)
+        heave, heave_rate, wx, wy, wz = y[[2, 8, 9, 10, 11]].tolist()
+        a2, a3, a4 = self.acceleration[2:5].tolist()
         ux, uy = wy * rz - wz * ry, wz * rx - wx * rz          # ω × r (x, y)
-        self.aframe = (float(self.cog[2] + self.pose[2] + rz - self.aframe_mean[2]),
-                       float(self.velocity[2] + wx * ry - wy * rx),
-                       float(a[2] + a[3] * ry - a[4] * rx + wx * uy - wy * ux))
+        self.aframe = (self._aframe_rest + heave + rz, heave_rate + wx * ry - wy * rx,
+                       a2 + a3 * ry - a4 * rx + wx * uy - wy * ux)
 
     # ----------------------------------------------------------------- outputs
     @property

@@ -40,8 +40,10 @@ from . import checks
 
 _MIN_COMPONENTS = 4   # fewest JONSWAP components
 _TAYLOR_POINTS = 16   # fewest points summed by Taylor series about lattice nodes (fewer: term by term)
-_TAYLOR_ORDER = 16    # order M of those series
-_TAYLOR_REACH = 0.5   # k_max·r, 2r the lattice spacing
+_TAYLOR_ORDER = 15    # order M of those series, points at several depths (square lattice)
+_TAYLOR_REACH = 0.5   # k_max·r, 2r the lattice spacing, points at several depths
+_ROW_ORDER = 11       # order M, points at a single depth (one row of nodes)
+_ROW_REACH = 0.25     # k_max·r, points at a single depth
 _NODE_BATCH = 4       # lattice nodes per matrix product of the Taylor table
 
 
@@ -64,13 +66,19 @@ class WaveField:
         self.amplitude, self.omega, self.phase = (np.array(v, float) for v in (a, w, e))
         self.g = g
         self.k = self.omega ** 2 / g
-        self._reach = _TAYLOR_REACH / self.k.max() if self.k.size else 0.0
-        self._node_shift = np.exp(2j * self._reach * self.k)
+        k_max = self.k.max() if self.k.size else 1.0
+        self._reach, self._row_reach = _TAYLOR_REACH / k_max, _ROW_REACH / k_max
         orders = np.arange(_TAYLOR_ORDER + 1)
         self._taylor = self.k[:, None] ** orders / np.cumprod(np.maximum(orders, 1))
-        self._i_powers = 1j ** orders
+        # one row: Re Σ_j c_j e^{ik_j s_b} k_j^m i^m/m! as a real product of the interleaved
+        # (Re, Im) of c_j e^{ik_j s_b} with these rows (i^m real for even m, imaginary for odd)
+        orders = np.arange(_ROW_ORDER + 1)
+        taylor, i_powers = self.k[:, None] ** orders / np.cumprod(np.maximum(orders, 1)), 1j ** orders
+        self._row_taylor = np.stack([taylor * i_powers.real, -taylor * i_powers.imag], axis=1).reshape(-1, orders.size)
         self._cos, self._sin = np.cos(self.direction), np.sin(self.direction)
         self._phasor_time, self._phasor_values = math.nan, np.zeros(0, complex)
+        self._row_key, self._row_table = (math.nan, 0.0, 0.0), np.zeros((0, 0))
+        self._steps: dict[float, np.ndarray] = {}
 
     @classmethod
     def regular(cls, height: float, period: float, direction: float, phase: float = 0.0, g: float = 9.81):
@@ -127,54 +135,86 @@ class WaveField:
         per-component ``coefficients`` c_j (e.g. :meth:`phasors`).
 
         F(u) = Σ c_j e^{k_j u} is entire, so about a node u_g it is its Taylor series
-        Σ_m F⁽ᵐ⁾(u_g) δ^m/m!, δ = u − u_g, F⁽ᵐ⁾(u_g) = Σ_j c_j k_j^m e^{k_j u_g}. The
-        nodes form a square lattice of spacing 2r (r = ``_TAYLOR_REACH``/k_max) over the
-        points' bounding box in (depth, s), one row for a single depth (elevations), so
-        |δ| ≤ √2·r, and the series of order M = ``_TAYLOR_ORDER`` is truncated below
-        Σ|c_j| (√2·0.5)^(M+1)/(M+1)! e^(√2·0.5) = 1.5·10⁻¹⁷ Σ|c_j|: round-off level
-        (the terms are bounded by Σ|c_j| e^{k_max r}(k_max|δ|)^m/m!, so there is no
-        cancellation). Cost: nodes × components × (M + 1) for the table — a hull of
-        length L at depths down to D has ~(L/2r)(D/2r + 1) nodes, a few dozen to a few
-        hundred — then M complex multiply-adds per point (real ones for a single depth,
-        δ = i·δ_s: Re Σ F⁽ᵐ⁾ i^m δ_s^m/m!), instead of a sum over all components at
-        every point. Fewer than ``_TAYLOR_POINTS`` points: term by term."""
+        Σ_m F⁽ᵐ⁾(u_g) δ^m/m!, δ = u − u_g, F⁽ᵐ⁾(u_g) = Σ_j c_j k_j^m e^{k_j u_g}. For an
+        array of depths the nodes form a square lattice of spacing 2r (r =
+        ``_TAYLOR_REACH``/k_max) over the points' bounding box in (depth, s), so |δ| ≤
+        √2·r, and the series of order M = ``_TAYLOR_ORDER`` is truncated below Σ|c_j|
+        (√2·0.5)^(M+1)/(M+1)! e^(√2·0.5) = 3.8·10⁻¹⁶ Σ|c_j|: round-off level (the terms
+        are bounded by Σ|c_j| e^{k_max r}(k_max|δ|)^m/m!, so there is no cancellation).
+        For a single depth (elevations) the nodes are one row of spacing 2r (r =
+        ``_ROW_REACH``/k_max), δ = i·δ_s with |δ_s| ≤ r, and M = ``_ROW_ORDER``: below
+        0.25^12/12! e^0.25 = 1.6·10⁻¹⁶ Σ|c_j|, in real arithmetic (Re Σ F⁽ᵐ⁾ i^m δ_s^m/m!).
+        Cost: nodes × components × (M + 1) for the table — a hull of length L at depths
+        down to D has ~(L/2r)(D/2r + 1) nodes, a few dozen to a few hundred — then M
+        multiply-adds per point (complex; real for a single depth), instead of a sum
+        over all components at every point.
+        Fewer than ``_TAYLOR_POINTS`` points: term by term."""
         s = np.asarray(s, float)
         if s.size < _TAYLOR_POINTS or not self.k.size:
             return (np.exp(np.multiply.outer(depth + 1j * s, self.k)) @ coefficients).real
-        flat, spacing = s.ravel(), 2 * self._reach
-        s_lo = flat.min()
+        flat = s.ravel()
+        if not np.ndim(depth):
+            lo, hi = flat.min(), flat.max()
+            return self._row_sum(flat, lo, self._row(lo, hi, float(depth), coefficients)).reshape(s.shape)
+        spacing, reach = 2 * self._reach, self._reach
+        s_lo, d = flat.min(), np.ravel(depth)
+        d_lo = d.min()
         columns = max(1, math.ceil((flat.max() - s_lo) / spacing))
-        node = np.minimum(((flat - s_lo) / spacing).astype(np.intp), columns - 1)
-        delta = flat - (s_lo + self._reach) - spacing * node
-        if np.ndim(depth):
-            d = np.ravel(depth)
-            d_lo = d.min()
-            rows = max(1, math.ceil((d.max() - d_lo) / spacing))
-            row = np.minimum(((d - d_lo) / spacing).astype(np.intp), rows - 1)
-            delta = (d - (d_lo + self._reach) - spacing * row) + 1j * delta
-            levels = d_lo + self._reach + spacing * np.arange(rows)
-        else:
-            row, rows, levels = 0, 1, np.array([float(depth)])
-        padded = -(-columns // _NODE_BATCH) * _NODE_BATCH
-        along = np.empty((padded, self.k.size), complex)     # c_j e^{ik_j s_b}, by doubling in b
-        along[0] = coefficients * np.exp(1j * self.k * (s_lo + self._reach))
-        width, shift = 1, self._node_shift
-        while width < padded:                                # along[w:2w] = along[:w] · e^{ik_j·2rw}
-            more = min(width, padded - width)
-            np.multiply(along[:more], shift, out=along[width:width + more])
-            width, shift = 2 * width, shift * shift
-        nodes = np.exp(np.multiply.outer(levels, self.k))[:, None, :] * along    # (rows, columns, n)
-        # a stack of small products: each stays below OpenBLAS's threading threshold
-        # (its threads oversubscribe a loaded host: measured 40× slower than one thread)
-        table = (nodes.reshape(-1, _NODE_BATCH, self.k.size) @ self._taylor).reshape(rows * padded, -1).T
-        if rows == 1 and not np.ndim(depth):                 # δ = i·δ_s: real arithmetic
-            table = (table * self._i_powers[:, None]).real
-        table = table[:, row * padded + node]                # (M + 1, points)
+        rows = max(1, math.ceil((d.max() - d_lo) / spacing))
+        across, down = (flat - s_lo) / spacing, (d - d_lo) / spacing
+        node = np.minimum(across.astype(np.intp), columns - 1)
+        row = np.minimum(down.astype(np.intp), rows - 1)
+        delta = np.empty(flat.size, complex)
+        delta.real, delta.imag = spacing * (down - row) - reach, spacing * (across - node) - reach
+        along = self._along(s_lo + reach, spacing, columns, coefficients)
+        padded = len(along)
+        # Re and Im of c_j e^{ik_j s_b} times the rows' e^{k_j d_l} k_j^m/m!: real products in
+        # stacks of small ones, each below OpenBLAS's threading threshold (its threads
+        # oversubscribe a loaded host: measured 40× slower than one thread)
+        parts = np.stack([along.real, along.imag]).reshape(-1, _NODE_BATCH, self.k.size)
+        levels = d_lo + reach + spacing * np.arange(rows)
+        taylor = np.exp(np.multiply.outer(levels, self.k))[:, :, None] * self._taylor    # (rows, n, M + 1)
+        product = (parts[None] @ taylor[:, None]).reshape(rows, 2, padded, -1)
+        table = np.empty((_TAYLOR_ORDER + 1, rows, padded), complex)
+        table.real, table.imag = product[:, 0].transpose(2, 0, 1), product[:, 1].transpose(2, 0, 1)
+        table = np.take(table.reshape(_TAYLOR_ORDER + 1, -1), row * padded + node, axis=1)  # (M + 1, points)
         total = table[-1].copy()
         for m in range(_TAYLOR_ORDER - 1, -1, -1):
             total *= delta
             total += table[m]
         return total.real.reshape(s.shape)
+
+    def _along(self, start: float, spacing: float, columns: int, coefficients: np.ndarray) -> np.ndarray:
+        """(columns rounded up to a multiple of ``_NODE_BATCH``, n) c_j e^{ik_j s_b} at the
+        nodes s_b = start + b·spacing (m), from a table of e^{ik_j b·spacing} kept for each
+        spacing (the hull's length sets how many columns it needs)."""
+        padded = -(-columns // _NODE_BATCH) * _NODE_BATCH
+        steps = self._steps.get(spacing)
+        if steps is None or len(steps) < padded:
+            steps = self._steps[spacing] = np.exp(1j * np.multiply.outer(spacing * np.arange(padded), self.k))
+        return (coefficients * np.exp(1j * start * self.k)) * steps[:padded]
+
+    def _row(self, lo: float, hi: float, depth: float, coefficients: np.ndarray) -> np.ndarray:
+        """(M + 1, nodes) real Taylor table Re F⁽ᵐ⁾ i^m/m! of one row of nodes at ``depth``
+        (m) covering s in [lo, hi] (m), the first node at lo + r (:meth:`real_series`)."""
+        spacing = 2 * self._row_reach
+        along = self._along(lo + self._row_reach, spacing, max(1, math.ceil((hi - lo) / spacing)),
+                            coefficients * np.exp(self.k * depth))
+        real = along.view(float).reshape(-1, _NODE_BATCH, 2 * self.k.size)    # (Re, Im) interleaved
+        return np.ascontiguousarray((real @ self._row_taylor).reshape(len(along), -1).T)
+
+    def _row_sum(self, flat: np.ndarray, lo: float, table: np.ndarray) -> np.ndarray:
+        """The single-depth series at ``flat`` (m) from a :meth:`_row` table of first node lo + r."""
+        spacing = 2 * self._row_reach
+        offset = (flat - lo) / spacing
+        node = np.minimum(offset.astype(np.intp), table.shape[1] - 1)
+        delta = spacing * (offset - node) - self._row_reach
+        table = np.take(table, node, axis=1)                 # (M + 1, points); faster than table[:, node]
+        total = table[-1].copy()
+        for m in range(_ROW_ORDER - 1, -1, -1):
+            total *= delta
+            total += table[m]
+        return total
 
     def _series(self, s: np.ndarray, decay, t: float) -> np.ndarray:
         """Σ_j a_j e^{k_j·decay} cos(k_j s − ω_j t + ε_j) at every point (decay: m, ≤ 0)."""
@@ -182,16 +222,29 @@ class WaveField:
             return np.zeros(np.shape(s))
         return self.real_series(s, decay, self.phasors(t))
 
+    def _elevation(self, s: np.ndarray, t: float) -> np.ndarray:
+        """ζ (m) at along-wave coordinates ``s`` (m) at time t (s). The single-depth
+        table (:meth:`real_series`) is kept for later calls at the same t whose points lie
+        within its span: a hull's Gauss points lie within the span of its vertices."""
+        if s.size < _TAYLOR_POINTS or not self.k.size:
+            return self._series(s, 0.0, t)
+        flat = s.ravel()
+        lo, hi = flat.min(), flat.max()
+        time, first, last = self._row_key
+        if not (t == time and first <= lo and hi <= last):
+            self._row_key, self._row_table = (t, lo, hi), self._row(lo, hi, 0.0, self.phasors(t))
+        return self._row_sum(flat, self._row_key[1], self._row_table).reshape(s.shape)
+
     def elevation(self, x, y, t: float) -> np.ndarray:
         """ζ (m) at earth-frame points (x, y) (any equal shapes) at time t (s)."""
-        return self._series(np.asarray(x, float) * self._cos + np.asarray(y, float) * self._sin, 0.0, t)
+        return self._elevation(np.asarray(x, float) * self._cos + np.asarray(y, float) * self._sin, t)
 
     def pressure_head(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Pressure over ρg (m) at earth-frame ``points`` (n, 3), Wheeler-stretched
         (module doc), and the elevation ζ above each point; valid for z ≤ ζ."""
         x, y, z = points.T
         s = x * self._cos + y * self._sin
-        zeta = self._series(s, 0.0, t)
+        zeta = self._elevation(s, t)
         return -z + self._series(s, z - zeta, t), zeta
 
     def particle_velocity(self, points: np.ndarray, surface, t: float) -> np.ndarray:
