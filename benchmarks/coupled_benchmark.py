@@ -3,9 +3,10 @@ ROPOS at 1730 m (TetherCage.fmu), JONSWAP Hs 3 m, Tp 9 s, head seas, soft moorin
 the 50 ms communication step, for each master of harness.coupling. Goal: the default
 master (Gauss–Seidel with the sheave path) ≥ 50× real time.
 
-Each master runs in a fresh process (pythonfmu FMUs run in the host's interpreter), so
-the figures include FMU loading and initialisation (printed separately from the loop
-where the run reports it). ``--duration`` shorter than 1 h is extrapolated linearly (the
+Each master runs in a fresh process (pythonfmu FMUs run in the host's interpreter); the
+real-time factor is of the whole master call, FMU loading and initialisation included,
+and is printed for the loop of communication steps alone too (``CoupledRun.setup_seconds``
+and ``loop_seconds``). ``--duration`` shorter than 1 h is extrapolated linearly (the
 cost per step does not depend on time). Also printed: what the Vessel and TetherCage
 FMUs cost alone for the same steps, from a run that steps each FMU with held inputs, so
 the master's own overhead can be read off.
@@ -39,7 +40,8 @@ start = time.perf_counter()
 run = coupling.MASTERS[master](spec["vessel"], spec["tether"], spec["duration"], spec["dt"], spec["sea"], **kwargs)
 wall = time.perf_counter() - start
 s = run.summary()
-print(json.dumps({"wall": wall, "steps": len(run.time) - 1, "rms_tension_dynamic": s["rms_tension_dynamic"],
+print(json.dumps({"wall": wall, "setup": run.setup_seconds, "loop": run.loop_seconds, "steps": len(run.time) - 1,
+                  "rms_tension_dynamic": s["rms_tension_dynamic"],
                   "rms_sheave_heave": s["rms_sheave_heave"], "energy_residual_relative": s["energy_residual_relative"],
                   "iterations_mean": s.get("iterations_mean")}))
 """
@@ -97,8 +99,9 @@ def main() -> int:
         r = fresh(RUN, str(ROOT), json.dumps(spec))
         rtf = r["steps"] * DT / r["wall"]
         extra = f", {r['iterations_mean']:.2f} step pairs per step" if r["iterations_mean"] else ""
-        print(f"  {master:18s} {rtf:7.1f}x real time, {1e3 * r['wall'] / r['steps']:.3f} ms per step, "
-              f"1 h in {ONE_HOUR / rtf / 60:.1f} min{extra}; rms dynamic tension {r['rms_tension_dynamic']:.0f} N, "
+        print(f"  {master:18s} {rtf:7.1f}x real time ({r['steps'] * DT / r['loop']:.1f}x in the loop, loading "
+              f"{r['setup']:.1f} s), {1e3 * r['loop'] / r['steps']:.3f} ms per step, 1 h in {ONE_HOUR / rtf / 60:.1f} min"
+              f"{extra}; rms dynamic tension {r['rms_tension_dynamic']:.0f} N, "
               f"rms sheave heave {r['rms_sheave_heave']:.3f} m, energy residual "
               f"{r['energy_residual_relative']:.1e}")
     return 0

@@ -106,7 +106,10 @@ def summary(scenario: CoupledScenario, run: coupling.CoupledRun, signals: Mappin
             files: list[str]) -> dict:
     """The content of ``summary.json``: the scenario echo, the coupling-error indicator
     (``coupling``), run figures (``simulation_wall_time_s``: the master call, loading the
-    FMUs included; ``real_time_factor``: simulated over that) and signal statistics."""
+    FMUs included; ``real_time_factor``: simulated over that; ``fmu_setup_wall_time_s`` and
+    ``loop_wall_time_s``: its two parts, loading and initialising the FMUs and the
+    communication steps; ``loop_real_time_factor``: simulated over the loop) and signal
+    statistics."""
     simulated = float(run.time[-1] - run.time[0])
     return {
         "scenario": scenario.nested(),
@@ -116,6 +119,9 @@ def summary(scenario: CoupledScenario, run: coupling.CoupledRun, signals: Mappin
         "steps": len(run.time) - 1,
         "simulation_wall_time_s": simulation_wall_time,
         "real_time_factor": simulated / simulation_wall_time,
+        "fmu_setup_wall_time_s": run.setup_seconds,
+        "loop_wall_time_s": run.loop_seconds,
+        "loop_real_time_factor": simulated / run.loop_seconds if run.loop_seconds > 0 else None,
         "wall_time_s": wall_time,
         "coupling": run.summary(),
         "statistics": {name: _statistics(x) for name, x in signals.items()},

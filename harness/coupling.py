@@ -143,6 +143,7 @@ and ``pythonfmu`` packages.
 from __future__ import annotations
 
 import shutil
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -221,6 +222,8 @@ class CoupledRun:
     residual: np.ndarray | None = None     # (n,) iterative master: |r| accepted at each step [N]
     tolerance: float | None = None         # iterative master: the |r| it had to reach [N]
     vessel_outputs: dict[str, np.ndarray] = field(default_factory=dict)
+    setup_seconds: float = 0.0   # wall time of loading and initialising both FMUs [s]
+    loop_seconds: float = 0.0    # wall time of the communication steps [s]
 
     @property
     def energy_residual(self) -> float:
@@ -305,16 +308,23 @@ def _progress(master: str, n: int, dt: float, progress: bool | None):
     return progress_bar(n, f"coupled {master} {n * dt:g} s", progress)
 
 
+def _timing(started: float, loop_start: float) -> dict:
+    """CoupledRun's setup and loop wall times from ``time.perf_counter`` marks."""
+    return {"setup_seconds": loop_start - started, "loop_seconds": time.perf_counter() - loop_start}
+
+
 def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input="end",
          progress=None):
     if tether_input not in ("end", "path"):
         raise ValueError(f"tether_input must be 'end' or 'path', got {tether_input!r}")
     n = int(round(duration / dt))
+    started = time.perf_counter()
     vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
     name = master if master == "jacobi" else f"gauss_seidel_{tether_input}"
     try:
         (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other = _recording(vessel, tether, n)
         names = _other_outputs(vessel)
+        loop_start = time.perf_counter()
         vstep, tstep = vessel.fmu.doStep, tether.fmu.doStep
         vset, tset, vget, tget = vessel.fmu.setReal, tether.fmu.setReal, vessel.fmu.getReal, tether.fmu.getReal
         with _progress(name, n, dt, progress) as bar:
@@ -340,11 +350,12 @@ def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_par
                 tension[k + 1], cage[k + 1] = tget(t_out)
                 other[k + 1] = vget(x_out)
                 bar.update()
+        timing = _timing(started, loop_start)
     finally:
         vessel.close()
         tether.close()
     run = CoupledRun(name, dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static,
-                     vessel_outputs=dict(zip(names, other.T)))
+                     vessel_outputs=dict(zip(names, other.T)), **timing)
     _energies(run)
     return run
 
@@ -377,12 +388,14 @@ def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_par
     IQN-ILS) step; at most ``max_iterations`` step pairs, after which the last trial is
     accepted and counted in ``steps_not_converged``."""
     n = int(round(duration / dt))
+    started = time.perf_counter()
     vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
     tol = 1e-6 * abs(static) if tolerance is None else float(tolerance)
     try:
         (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other = _recording(vessel, tether, n)
         names = _other_outputs(vessel)
         iterations, residual = np.zeros(n, dtype=int), np.empty(n)
+        loop_start = time.perf_counter()
         vf, tf = vessel.fmu, tether.fmu
         omega = omega0
         with _progress("iterative", n, dt, progress) as bar:
@@ -419,11 +432,13 @@ def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_par
                 sheave[k + 1], tension[k + 1], cage[k + 1] = end, T1, c1
                 other[k + 1] = vf.getReal(x_out)   # the vessel as the accepted (last) trial left it
                 bar.update()
+        timing = _timing(started, loop_start)
     finally:
         vessel.close()
         tether.close()
     run = CoupledRun("iterative", dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static,
-                     iterations=iterations, residual=residual, tolerance=tol, vessel_outputs=dict(zip(names, other.T)))
+                     iterations=iterations, residual=residual, tolerance=tol, vessel_outputs=dict(zip(names, other.T)),
+                     **timing)
     _energies(run)
     return run
 

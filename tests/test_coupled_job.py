@@ -144,6 +144,9 @@ def test_cli_writes_the_results_folder(cli_run):
     assert summary["steps"] == 400 and summary["simulated_time_s"] == SHORT
     assert summary["real_time_factor"] == pytest.approx(SHORT / summary["simulation_wall_time_s"])
     assert summary["wall_time_s"] >= summary["simulation_wall_time_s"] > 0.0
+    assert summary["fmu_setup_wall_time_s"] > 0.0 and summary["loop_wall_time_s"] > 0.0
+    assert summary["fmu_setup_wall_time_s"] + summary["loop_wall_time_s"] <= summary["simulation_wall_time_s"]
+    assert summary["loop_real_time_factor"] == pytest.approx(SHORT / summary["loop_wall_time_s"])
     assert summary["scenario"]["vessel"]["wave.height"] == 3.0
     echo = load_coupled_scenario(folder / "scenario.toml")
     assert dict(echo.values) == dict(load_coupled_scenario(work / "short.toml").values)
