@@ -39,11 +39,11 @@ def vessel_resources(stage: Path, cache: Path, hull=None) -> list[Path]:
 FMUS = {
     "TetherCage": dict(script="fmu_src/TetherCage.py",
                        modules=["models/__init__.py", "models/jit.py", "models/errors.py",
-                                "models/tether_params.py", "models/tether_layout.py",
+                                "models/parameter_fields.py", "models/tether_params.py", "models/tether_layout.py",
                                 "models/cage_wake.py", "models/tether_kernel.py",
                                 "models/tether_model.py"]),
     "Vessel": dict(script="fmu_src/Vessel.py",
-                   modules=["models/__init__.py", "models/errors.py"]
+                   modules=["models/__init__.py", "models/errors.py", "models/parameter_fields.py"]
                    + [f"models/vessel/{m}.py" for m in (
                        "__init__", "checks", "mesh", "kinematics", "waves", "wetted", "hydrostatics",
                        "froude_krylov", "hydrodb", "radiation", "radiation_ss", "equilibrium",

@@ -51,6 +51,7 @@ from typing import Callable, Iterable, Mapping
 from harness.scenario import (PARAMETERS, RUN, ScenarioBase, ScenarioError, Setting, _positive,
                               _toml_value, _unknown, flatten, parse_setting, read_toml, typed_values)
 from models.errors import ParameterError
+from models.parameter_fields import with_structured_names
 from models.tether_params import TetherCageParameters
 from models.vessel.vessel_params import VesselParameters
 
@@ -171,9 +172,8 @@ def _validate(cls, values: Mapping[str, object], prefix: str, source: str,
               locate: Callable[[str], int | None]) -> None:
     """The model's own checks of the parameter dataclass ``cls`` on ``values`` by
     structured name (the rest at the dataclass defaults)."""
-    by_name = {f.metadata["name"]: f.name for f in fields(cls)}
     try:
-        cls(**{by_name[k]: v for k, v in values.items()}).validate()
+        with_structured_names(cls(), values).validate()
     except ParameterError as err:
         raise ScenarioError(source, prefix + err.name, err.problem, locate(prefix + err.name)) from None
 

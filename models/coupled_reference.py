@@ -34,8 +34,7 @@ co-simulation masters of :mod:`harness.coupling` are measured against.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
-from typing import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -50,18 +49,6 @@ REFERENCE_STEP = 0.01
 
 MAX_TRIALS = 30
 """Step evaluations per step at most before the step is declared not converged."""
-
-
-def with_structured_names(params, values: Mapping[str, object] | None):
-    """``params`` (a parameter dataclass) with ``values`` given by structured name
-    (``"wave.height"``: what the FMU calls them); KeyError naming an unknown name."""
-    names = {f.metadata["name"]: f.name for f in fields(params)}
-    changes = {}
-    for name, value in (values or {}).items():
-        if name not in names:
-            raise KeyError(f"{type(params).__name__} has no parameter {name!r}")
-        changes[names[name]] = value
-    return replace(params, **changes)
 
 
 @dataclass

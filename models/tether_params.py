@@ -6,14 +6,11 @@ metadata; the FMU wrapper exposes exactly these, and every error message uses th
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass
 
 from models.errors import ParameterError
-
-
-def _p(name: str, unit: str, description: str, default, **checks):
-    return field(default=default, metadata=dict(name=name, unit=unit, description=description, **checks))
+from models.parameter_fields import check_fields
+from models.parameter_fields import parameter as _p
 
 
 @dataclass
@@ -71,33 +68,9 @@ class TetherCageParameters:
                           "HHT-alpha numerical damping of unresolved element modes, in [-1/3, 0] "
                           "(0: trapezoidal rule)", -0.05, minimum=-1.0 / 3.0, maximum=0.0)
 
-    @classmethod
-    def structured_names(cls) -> dict[str, str]:
-        """Map structured name → field name."""
-        return {f.metadata["name"]: f.name for f in fields(cls)}
-
     def validate(self) -> None:
         """Raise ``ParameterError`` naming the first parameter that cannot be used."""
-        for f in fields(self):
-            value = getattr(self, f.name)
-            meta = f.metadata
-            name = meta["name"]
-            if f.type in ("bool", bool):
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(name, f"must be a number, got {value!r}")
-            if not math.isfinite(value):
-                raise ParameterError(name, f"must be finite, got {value!r}")
-            if f.type in ("int", int) and int(value) != value:
-                raise ParameterError(name, f"must be an integer, got {value!r}")
-            if meta.get("positive") and not value > 0.0:
-                raise ParameterError(name, f"must be > 0, got {value!r}")
-            if "minimum" in meta and value < meta["minimum"]:
-                raise ParameterError(name, f"must be >= {meta['minimum']:g}, got {value!r}")
-            if "maximum" in meta and value > meta["maximum"]:
-                raise ParameterError(name, f"must be <= {meta['maximum']:g}, got {value!r}")
-            if "below" in meta and not value < meta["below"]:
-                raise ParameterError(name, f"must be < {meta['below']:g}, got {value!r}")
+        check_fields(self)
         if self.weight_per_length >= self.mass_per_length * self.gravity:
             raise ParameterError("tether.weight_per_length",
                                  f"in-water weight {self.weight_per_length:g} N/m must be less than "

@@ -14,7 +14,8 @@ import pytest
 
 from conftest import built_fmu, run_in_fresh_host
 from harness import run as run_tethercage
-from models.coupled_reference import MonolithicReference, with_structured_names
+from models.coupled_reference import MonolithicReference
+from models.parameter_fields import with_structured_names
 from models.vessel.hydrodb import HydroDatabase
 from models.vessel.hydrostatics import hydrostatics
 from models.vessel.vessel_model import VesselModel

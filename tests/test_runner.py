@@ -10,6 +10,7 @@ from harness.report import analyse, static_tensions
 from harness.scenario import load_scenario
 from harness.ship_input import ship_motion
 from models.tether_model import TetherCageModel
+from models.parameter_fields import field_names
 from models.tether_params import TetherCageParameters
 
 pytestmark = pytest.mark.usefixtures("tethercage_fmu")  # built and fresh (conftest)
@@ -24,7 +25,7 @@ OUTPUTS = {"tension.top": "top_tension", "tension.cage": "cage_tension",
 
 def model_run(scenario, motion, use_acceleration):
     """The model driven directly: one sample a step, the inputs at the step's start."""
-    names = TetherCageParameters.structured_names()
+    names = field_names(TetherCageParameters)
     params = TetherCageParameters(**{names[k]: v for k, v in scenario.parameters.items()
                                      if k in names})
     model = TetherCageModel(params)

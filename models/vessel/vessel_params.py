@@ -15,20 +15,18 @@ Hull-specific defaults (mass, G, radii of gyration, A-frame) of another hull are
 from __future__ import annotations
 
 import json
-import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from models.errors import ParameterError
+from models.parameter_fields import check_fields
+from models.parameter_fields import parameter as _p
 
 from .morison import Member
 
 DATABASE_FILE = "vessel_database.npz"   # resources of Vessel.fmu (models.vessel.hull_build)
 DEFAULTS_FILE = "vessel_defaults.json"
 
-
-def _p(name: str, unit: str, description: str, default, **limits):
-    return field(default=default, metadata=dict(name=name, unit=unit, description=description, **limits))
 
 
 @dataclass
@@ -85,22 +83,7 @@ class VesselParameters:
 
     def validate(self) -> None:
         """Raise ``ParameterError`` naming the first parameter that cannot be used."""
-        for f in fields(self):
-            value, meta = getattr(self, f.name), f.metadata
-            name = meta["name"]
-            if f.type in ("bool", bool):
-                if not isinstance(value, bool):
-                    raise ParameterError(name, f"must be true or false, got {value!r}")
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ParameterError(name, f"must be a finite number, got {value!r}")
-            if f.type in ("int", int) and int(value) != value:
-                raise ParameterError(name, f"must be an integer, got {value!r}")
-            if meta.get("positive") and not value > 0.0:
-                raise ParameterError(name, f"must be > 0, got {value!r}")
-            if value < meta.get("minimum", -math.inf) or value > meta.get("maximum", math.inf):
-                raise ParameterError(name, f"must lie in [{meta.get('minimum', -math.inf):g}, "
-                                           f"{meta.get('maximum', math.inf):g}], got {value!r}")
+        check_fields(self)
         if self.wave_kind != 0 and not self.wave_height > 0.0:
             raise ParameterError("wave.height", f"must be > 0 with waves (wave.kind = {self.wave_kind}), "
                                                 f"got {self.wave_height!r}")
