@@ -7,9 +7,9 @@ Each master runs in a fresh process (pythonfmu FMUs run in the host's interprete
 real-time factor is of the whole master call, FMU loading and initialisation included,
 and is printed for the loop of communication steps alone too (``CoupledRun.setup_seconds``
 and ``loop_seconds``). ``--duration`` shorter than 1 h is extrapolated linearly (the
-cost per step does not depend on time). Also printed: what the Vessel and TetherCage
-FMUs cost alone for the same steps, from a run that steps each FMU with held inputs, so
-the master's own overhead can be read off.
+cost per step does not depend on time). Also printed: what the Vessel FMU costs alone in
+the same sea at the same step (benchmarks/vessel_benchmark.py's loop, held tension), so
+the tether's and the master's share can be read off.
 
     .venv/bin/python benchmarks/coupled_benchmark.py [--duration 3600] [--masters gauss_seidel:path,jacobi,iterative]
 """
@@ -23,11 +23,15 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-DT = 0.05
+sys.path.insert(0, str(ROOT))
+
+from harness.coupled_scenario import load_coupled_scenario  # noqa: E402
+from vessel_benchmark import fmu_run  # noqa: E402
+
+DEFAULT_CASE = load_coupled_scenario()
+DT = DEFAULT_CASE.step
+SEA = DEFAULT_CASE.vessel_parameters
 ONE_HOUR = 3600.0
-SEA = {"wave.kind": 2, "wave.height": 3.0, "wave.period": 9.0, "wave.gamma": 3.3, "wave.heading": 180.0,
-       "wave.seed": 1, "mooring.surge_stiffness": 1e4, "mooring.sway_stiffness": 1e4,
-       "mooring.yaw_stiffness": 3e6}
 
 RUN = r"""
 import json, sys, time
@@ -44,30 +48,6 @@ print(json.dumps({"wall": wall, "setup": run.setup_seconds, "loop": run.loop_sec
                   "rms_tension_dynamic": s["rms_tension_dynamic"],
                   "rms_sheave_heave": s["rms_sheave_heave"], "energy_residual_relative": s["energy_residual_relative"],
                   "iterations_mean": s.get("iterations_mean")}))
-"""
-
-ALONE = r"""
-import json, sys, time
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
-path, name, inputs, duration, dt = sys.argv[1], sys.argv[2], json.loads(sys.argv[3]), float(sys.argv[4]), float(sys.argv[5])
-md = read_model_description(path)
-vr = {v.name: v.valueReference for v in md.modelVariables}
-fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
-                instanceName="alone")
-fmu.instantiate(); fmu.setupExperiment(startTime=0.0); fmu.enterInitializationMode()
-for key, value in json.loads(sys.argv[6]).items():
-    (fmu.setInteger if isinstance(value, int) and not isinstance(value, bool) else fmu.setReal)([vr[key]], [value])
-fmu.exitInitializationMode()
-refs, values = [vr[k] for k in inputs], list(inputs.values())
-steps = int(round(duration / dt))
-start = time.perf_counter()
-for k in range(steps):
-    fmu.setReal(refs, values)
-    fmu.doStep(k * dt, dt)
-wall = time.perf_counter() - start
-fmu.terminate(); fmu.freeInstance()
-print(json.dumps({"wall": wall, "steps": steps}))
 """
 
 
@@ -88,12 +68,9 @@ def main() -> int:
     vessel, tether = str(args.fmu_dir / "Vessel.fmu"), str(args.fmu_dir / "TetherCage.fmu")
     note = "" if args.duration >= ONE_HOUR else f" (from {args.duration:g} s, extrapolated)"
     print(f"default case, {DT * 1e3:.0f} ms steps, {args.duration:g} s simulated per run{note}")
-    for name, path, inputs, params in (
-            ("Vessel alone", vessel, {"aframe.tether_tension": 87142.0}, SEA),
-            ("TetherCage alone", tether, {"ship.heave": 0.0, "ship.heave_velocity": 0.0}, {})):
-        r = fresh(ALONE, path, name, json.dumps(inputs), str(args.duration), str(DT), json.dumps(params))
-        print(f"  {name:18s} {r['steps'] * DT / r['wall']:7.1f}x real time, "
-              f"{1e3 * r['wall'] / r['steps']:.3f} ms per step")
+    alone = fmu_run(Path(vessel), args.duration, nonlinear=True)
+    print(f"  {'Vessel alone':18s} {alone['steps'] * DT / alone['wall']:7.1f}x real time, "
+          f"{1e3 * alone['wall'] / alone['steps']:.3f} ms per step (benchmarks/vessel_benchmark.py's loop)")
     for master in args.masters.split(","):
         spec = {"master": master, "vessel": vessel, "tether": tether, "duration": args.duration, "dt": DT, "sea": SEA}
         r = fresh(RUN, str(ROOT), json.dumps(spec))

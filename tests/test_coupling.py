@@ -16,6 +16,8 @@ from fmpy import read_model_description
 from conftest import FMU_DIR, built_fmu, run_in_fresh_host
 from fmu_src.osp_files import CONNECTIONS, INSTANCES, MD_NS, PORTS, SS_NS, system_structure, write_osp_files
 from harness import coupling
+from models.coupled_reference import MonolithicReference
+from test_coupling_reference import rel_rms_difference, rms_dynamic, vessel_setup
 
 DRIVER = Path(__file__).with_name("coupling_driver.py")
 DT, DURATION = 0.02, 60.0
@@ -43,11 +45,6 @@ def _run(scenario, spec, tmp_path_factory, name):
 def waves(fmus, tmp_path_factory):
     spec = {**fmus, "duration": DURATION, "dt": DT, "vessel_params": WAVES, "masters": ["jacobi", *GS]}
     return _run("harness", spec, tmp_path_factory, "waves")
-
-
-def _rel_rms(a, b):
-    """rms(a - b) over the rms of b's fluctuation."""
-    return float(np.sqrt(np.mean((a - b) ** 2)) / np.std(b))
 
 
 def test_osp_and_ssp_files_describe_the_coupled_system(fmus):
@@ -125,9 +122,9 @@ def test_gauss_seidel_and_jacobi_agree_and_the_energy_residual_is_small(waves):
         assert abs(s["energy_residual_relative"]) < 2e-3, key
     j = runs["jacobi.tension"]
     for key in GS:
-        d_t = _rel_rms(runs[f"{key}.tension"], j)
-        d_h = _rel_rms(runs[f"{key}.sheave"][:, 0], runs["jacobi.sheave"][:, 0])
-        d_c = _rel_rms(runs[f"{key}.cage_heave"], runs["jacobi.cage_heave"])
+        d_t = rel_rms_difference(runs[f"{key}.tension"], j)
+        d_h = rel_rms_difference(runs[f"{key}.sheave"][:, 0], runs["jacobi.sheave"][:, 0])
+        d_c = rel_rms_difference(runs[f"{key}.cage_heave"], runs["jacobi.cage_heave"])
         amp = summary[key]["rms_tension_dynamic"] / summary["jacobi"]["rms_tension_dynamic"] - 1
         print(f"{key} vs jacobi: rms diff tension {d_t:.2%}, sheave heave {d_h:.3%}, cage heave {d_c:.2%}; "
               f"rms dynamic tension {amp:+.2%}")
@@ -255,8 +252,6 @@ def test_light_vessel_masters_stay_stable(light_runs, dt):
 def light_reference(light_vessel):
     """The monolithic reference (models.coupled_reference) of the light vessel case at
     10 ms, from the workboat FMU's own resources, sampled every 50 ms."""
-    from test_coupling_reference import vessel_setup
-    from models.coupled_reference import MonolithicReference
     db, params, members = vessel_setup(light_vessel, LIGHT_WAVES)
     return MonolithicReference(db, params, members=members).run(LIGHT_DURATION, 0.01, every=5)
 
@@ -267,7 +262,6 @@ def test_light_vessel_iterative_at_50_ms_matches_the_monolithic_reference(light_
     closest of the masters (the figures of all masters are printed). Cross-check of the
     two implementations: the iterative master through the FMUs at 10 ms solves the same
     step equations as the reference at 10 ms, and equals it to 1e-4 of the fluctuation."""
-    from test_coupling_reference import rel_rms_difference, rms_dynamic
     ref = light_reference
     (_, fine), (_, coarse) = light_runs[0.01], light_runs[0.05]
     same = (rel_rms_difference(fine["iterative.tension"][::5], ref.tension),

@@ -14,6 +14,7 @@ import pytest
 
 from conftest import built_fmu, run_in_fresh_host
 from harness import run as run_tethercage
+from harness.coupled_scenario import load_coupled_scenario
 from models.coupled_reference import MonolithicReference
 from models.parameter_fields import with_structured_names
 from models.vessel.hydrodb import HydroDatabase
@@ -22,11 +23,10 @@ from models.vessel.vessel_model import VesselModel
 from models.vessel.vessel_params import DATABASE_FILE, hull_defaults, hull_members
 
 DRIVER = Path(__file__).with_name("coupling_driver.py")
-SEA = {"wave.kind": 2, "wave.height": 3.0, "wave.period": 9.0, "wave.gamma": 3.3, "wave.heading": 180.0,
-       "wave.seed": 1, "mooring.surge_stiffness": 1e4, "mooring.sway_stiffness": 1e4,
-       "mooring.yaw_stiffness": 3e6}
-"""Case 1 sea state and soft moorings (the coupled default case)."""
-DT, DURATION, REF_STEP = 0.05, 60.0, 0.01
+DEFAULT_CASE = load_coupled_scenario()
+SEA = DEFAULT_CASE.vessel_parameters
+"""Case 1 sea state and soft moorings: the coupled default case's (harness.coupled_scenario)."""
+DT, DURATION, REF_STEP = DEFAULT_CASE.step, 60.0, 0.01
 EVERY = int(round(DT / REF_STEP))
 MASTERS = ["gauss_seidel:path", "jacobi", "iterative"]
 
