@@ -15,19 +15,34 @@ the convention of the linear restoring and radiation matrices about G.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .checks import finite
 
 
+def _rows(roll: float, pitch: float, yaw: float) -> tuple[tuple[float, float, float], ...]:
+    """The rows of R = Rz(yaw)·Ry(pitch)·Rx(roll), in plain floats."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+            (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+            (-sp, cp * sr, cp * cr))
+
+
 def rotation_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """(3, 3) rotation body → earth, R = Rz(yaw)·Ry(pitch)·Rx(roll)."""
-    cr, sr = np.cos(roll), np.sin(roll)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    return np.array(_rows(roll, pitch, yaw))
+
+
+def rotate(roll: float, pitch: float, yaw: float, vector) -> tuple[float, float, float]:
+    """R·v for one body-frame vector v (3 floats), in plain floats: ~10× cheaper than
+    ``rotation_matrix(...) @ v`` for a single vector (the vessel's sheave arm, every
+    step)."""
+    vx, vy, vz = vector
+    return tuple(a * vx + b * vy + c * vz for a, b, c in _rows(roll, pitch, yaw))
 
 
 def check_pose(pose) -> np.ndarray:

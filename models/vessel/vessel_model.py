@@ -93,7 +93,7 @@ from .equilibrium import static_equilibrium
 from .froude_krylov import LinearFroudeKrylov, NonlinearFroudeKrylov
 from .hydrodb import HydroDatabase
 from .hydrostatics import hydrostatics
-from .kinematics import rotation_matrix
+from .kinematics import rotate, rotation_matrix
 from .morison import MorisonDrag
 from .radiation import retardation_function
 from .radiation_ss import fit_state_space
@@ -231,14 +231,9 @@ class VesselModel:
 
     # ------------------------------------------------------------------ forces
     def _sheave_arm(self, pose: np.ndarray) -> tuple[float, float, float]:
-        """R·r_A (m, earth axes): the sheave from G at ``pose`` (R: kinematics.rotation_matrix)."""
+        """R·r_A (m, earth axes): the sheave from G at ``pose``."""
         roll, pitch, yaw = pose[3:6].tolist()
-        cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        ax, ay, az = self._arm_xyz
-        return (cy * cp * ax + (cy * sp * sr - sy * cr) * ay + (cy * sp * cr + sy * sr) * az,
-                sy * cp * ax + (sy * sp * sr + cy * cr) * ay + (sy * sp * cr - cy * sr) * az,
-                -sp * ax + cp * sr * ay + cp * cr * az)
+        return rotate(roll, pitch, yaw, self._arm_xyz)
 
     def tether_force(self, pose: np.ndarray, tension: float) -> np.ndarray:
         """(6,) vertical pull −T e_z at the sheave and its moment about G (N, N·m)."""
