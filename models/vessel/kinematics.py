@@ -42,7 +42,8 @@ def rotate(roll: float, pitch: float, yaw: float, vector) -> tuple[float, float,
     ``rotation_matrix(...) @ v`` for a single vector (the vessel's sheave arm, every
     step)."""
     vx, vy, vz = vector
-    return tuple(a * vx + b * vy + c * vz for a, b, c in _rows(roll, pitch, yaw))
+    (a, b, c), (d, e, f), (g, h, i) = _rows(roll, pitch, yaw)
+    return a * vx + b * vy + c * vz, d * vx + e * vy + f * vz, g * vx + h * vy + i * vz
 
 
 def check_pose(pose) -> np.ndarray:
