@@ -168,15 +168,21 @@ def test_import_stl_via_meshio(tmp_path, box_mesh):
         load_mesh(tmp_path / "missing.gdf")
 
 
-def _triangle_set(mesh, mirror_y=False):
-    """The mesh's triangles as a set of (sorted) vertex-coordinate triples, rounded to 1e-9 m."""
-    p = mesh.vertices[mesh.triangles()] * (np.array([1.0, -1.0, 1.0]) if mirror_y else 1.0)
-    return {tuple(sorted(map(tuple, np.round(tri, 9) + 0.0))) for tri in p}
+def _triangle_set(mesh, mirror=None):
+    """The mesh's triangles as a set of (sorted) vertex-coordinate triples, rounded to
+    1e-9 m, mirrored in the plane normal to axis ``mirror`` (None: as they are)."""
+    flip = np.ones(3)
+    if mirror is not None:
+        flip[mirror] = -1.0
+    return {tuple(sorted(map(tuple, np.round(tri, 9) + 0.0))) for tri in mesh.vertices[mesh.triangles()] * flip}
 
 
-def test_wigley_triangulation_is_port_starboard_symmetric():
-    """Every triangle the force integrals use has its mirror image in y = 0, so a
-    symmetric hull in head seas gets no roll moment from its discretisation (an
+@pytest.mark.parametrize("make", [lambda: hulls.wigley(), lambda: hulls.box(12.0, 5.0, 1.25, panel_size=1.0),
+                                  lambda: hulls.cylinder(5.0, 10.0, panel_size=0.8)], ids=["wigley", "box", "cylinder"])
+def test_parametric_triangulation_is_mirror_symmetric(make):
+    """Every triangle the force integrals use has its mirror images in y = 0 and x = 0,
+    so a symmetric hull in head seas gets no roll moment from its discretisation (an
     asymmetric quad split once seeded parametric roll in head seas)."""
-    mesh = hulls.wigley()
-    assert _triangle_set(mesh, mirror_y=True) == _triangle_set(mesh)
+    mesh = make()
+    assert _triangle_set(mesh, mirror=1) == _triangle_set(mesh)
+    assert _triangle_set(mesh, mirror=0) == _triangle_set(mesh)

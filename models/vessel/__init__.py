@@ -7,7 +7,7 @@ Run time (NumPy/SciPy only):
 - :mod:`.hulls`, :mod:`.semisub` — parametric box, cylinder, Wigley, multi-column semi-submersible
 - :mod:`.kinematics` — pose (6 dof about G) and body → earth placement
 - :mod:`.waves` — incident Airy wave field and its Wheeler-stretched pressure
-- :mod:`.wetted` — clipping of the placed hull at the free surface, Gauss quadrature
+- :mod:`.wetted` — clipping of the placed hull at the free surface, vertex–centroid quadrature
 - :mod:`.hydrostatics` — hydrostatic properties and the 6×6 restoring matrix
 - :mod:`.froude_krylov` — non-linear FK + hydrostatics, and the linear fallback
 - :mod:`.morison` — Morison drag (drag only) on declared slender members

@@ -24,10 +24,10 @@ from __future__ import annotations
 import numpy as np
 
 from .hydrostatics import Hydrostatics
-from .kinematics import check_pose, place
+from .kinematics import check_pose
 from .mesh import Mesh
 from .waves import WaveField
-from .wetted import WettedSurface, pressure_resultant
+from .wetted import WettedSurface
 
 
 def _check_time(t: float) -> None:
@@ -44,17 +44,19 @@ class NonlinearFroudeKrylov:
     def __init__(self, mesh: Mesh, cog, rho: float = 1025.0, g: float = 9.81):
         mesh.check_closed()
         self.surface = WettedSurface(mesh, cog)
-        self.cog = self.surface.reference
         self.rho, self.g = rho, g
 
     def force(self, pose, t: float, waves: WaveField) -> np.ndarray:
         """(6,) force and moment about G, earth axes, for ``pose`` at time ``t`` (s)."""
         _check_time(t)
-        earth, g_earth = place(self.surface.vertices, self.cog, pose)
-        clearance = earth[:, 2] - waves.elevation(earth[:, 0], earth[:, 1], t)
-        pts, weight = self.surface.gauss(earth, clearance)
-        head, _ = waves.pressure_head(pts, t)
-        return self.rho * self.g * pressure_resultant(head[:, None], pts, weight, g_earth)[:, 0]
+
+        def clearance(x, y, z):
+            return z - waves.elevation(x, y, t)
+
+        def head(x, y, z, heights):
+            return waves.stretched_head(x, y, z, heights, t)
+
+        return self.rho * self.g * self.surface.resultant(pose, clearance, head)
 
 
 class LinearFroudeKrylov:
@@ -89,15 +91,15 @@ def linear_froude_krylov_coefficients(mesh: Mesh, cog, omega, direction, rho: fl
     """(len(omega), len(direction), 6) complex X_FK per unit amplitude: the
     linear Airy pressure ρg e^{kz} e^{ik(x cosβ + y sinβ)} (deep water, capytaine's
     e^{−iωt} convention) integrated over the calm wetted surface at rest with
-    the same clipping and Gauss rule as the non-linear model, moments about G.
+    the same clipping and quadrature as the non-linear model, moments about G.
     The linear fallback then equals the non-linear model in small waves."""
-    surface = WettedSurface(mesh, cog)
-    earth = surface.vertices + surface.reference
-    pts, weight = surface.gauss(earth, earth[:, 2])
     k = np.asarray(omega, float) ** 2 / g
     beta = np.asarray(direction, float)
-    along = np.multiply.outer(pts[:, 0], np.cos(beta)) + np.multiply.outer(pts[:, 1], np.sin(beta))
-    pressure = np.exp(np.multiply.outer(pts[:, 2], k)[:, :, None] + 1j * np.multiply.outer(along, k).transpose(0, 2, 1))
-    flat = pressure.reshape(len(pts), -1)
-    x = rho * g * pressure_resultant(flat, pts, weight, surface.reference)
+
+    def airy(x, y, z, _height):
+        along = np.multiply.outer(x, np.cos(beta)) + np.multiply.outer(y, np.sin(beta))
+        pressure = np.exp(np.multiply.outer(z, k)[:, :, None] + 1j * np.multiply.outer(along, k).transpose(0, 2, 1))
+        return pressure.reshape(len(z), -1)
+
+    x = rho * g * WettedSurface(mesh, cog).resultant(np.zeros(6), lambda x, y, z: z, airy)
     return x.T.reshape(len(k), len(beta), 6)

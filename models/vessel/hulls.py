@@ -14,8 +14,8 @@ import numpy as np
 
 from . import checks
 from .mesh import Mesh
-from .patches import (area_preserving_radius, assemble, disk, grid_patch, prism, quadrants, rectangle, stitch,
-                      waterline_levels)
+from .patches import (area_preserving_radius, assemble, grid_patch, quadrants, quarter_disk, quarter_prism,
+                      rectangle, waterline_levels)
 
 
 def _divisions(length: float, panel_size: float, minimum: int = 1) -> int:
@@ -24,11 +24,15 @@ def _divisions(length: float, panel_size: float, minimum: int = 1) -> int:
 
 def box(length: float, beam: float, draft: float, freeboard: float = 2.0,
         panel_size: float = 1.0) -> Mesh:
-    """Rectangular barge: |x| ≤ length/2, |y| ≤ beam/2, -draft ≤ z ≤ freeboard."""
+    """Rectangular barge: |x| ≤ length/2, |y| ≤ beam/2, -draft ≤ z ≤ freeboard, meshed
+    as one quarter mirrored about x = 0 and y = 0 (a symmetric triangulation)."""
     checks.positive(length=length, beam=beam, draft=draft, freeboard=freeboard, panel_size=panel_size)
-    top = stitch([rectangle(-length / 2, length / 2, -beam / 2, beam / 2,
-                            _divisions(length, panel_size), _divisions(beam, panel_size))])
-    return assemble(prism(top, waterline_levels(draft, freeboard, panel_size)))
+    nx, ny = _divisions(length / 2, panel_size), _divisions(beam / 2, panel_size)
+    x, y = np.linspace(0.0, length / 2, nx + 1), np.linspace(0.0, beam / 2, ny + 1)
+    rim = np.concatenate([np.column_stack([np.full(ny + 1, length / 2), y]),
+                          np.column_stack([x[::-1][1:], np.full(nx, beam / 2)])])
+    plan = rectangle(0.0, length / 2, 0.0, beam / 2, nx, ny)
+    return assemble(quarter_prism(plan, rim, waterline_levels(draft, freeboard, panel_size)))
 
 
 def cylinder(radius: float, draft: float, freeboard: float = 2.0, panel_size: float = 1.0,
@@ -37,13 +41,14 @@ def cylinder(radius: float, draft: float, freeboard: float = 2.0, panel_size: fl
 
     The circle is a regular polygon (a multiple of 4 sides, at least 16); with
     ``area_preserving`` its radius is enlarged so its area is exactly πR²
-    (thesis eq. 12), otherwise it is inscribed in the circle."""
+    (thesis eq. 12), otherwise it is inscribed in the circle. Meshed as one quarter
+    mirrored about x = 0 and y = 0 (a symmetric triangulation)."""
     checks.positive(radius=radius, draft=draft, freeboard=freeboard, panel_size=panel_size)
     n_theta = 4 * _divisions(2 * np.pi * radius / 4, panel_size, minimum=4)
     angles = 2 * np.pi * np.arange(n_theta) / n_theta
     r = area_preserving_radius(radius, angles) if area_preserving else radius
-    top = stitch(disk((0.0, 0.0), r, angles, _divisions(r, panel_size)))
-    return assemble(prism(top, waterline_levels(draft, freeboard, panel_size)))
+    plan, rim = quarter_disk(r, np.append(angles[:n_theta // 4], np.pi / 2), _divisions(r, panel_size))
+    return assemble(quarter_prism(plan, rim, waterline_levels(draft, freeboard, panel_size)))
 
 
 def wigley_half_breadth(x, z, length: float, beam: float, draft: float):

@@ -10,7 +10,8 @@ because z = 0 on it:
     A_wp = −∫ n_z dS,  ∫_wp f(x, y) dA = −∫ f n_z dS.
 
 The integrands are polynomials of degree ≤ 2, so the quadrature of
-:mod:`models.vessel.wetted` makes these exact for the meshed (faceted) hull.
+:mod:`models.vessel.wetted` makes these exact for the meshed (faceted) hull
+(they are the vertical components of the resultants of these fields).
 Earth frame, SI units; second moments of the waterplane are about its
 centroid F, the restoring matrix is about the centre of gravity G.
 """
@@ -21,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import place
+from .kinematics import check_pose
 from .mesh import Mesh
 from .wetted import WettedSurface
 
@@ -95,18 +96,19 @@ def hydrostatics(mesh: Mesh, cog=(0.0, 0.0, 0.0), pose=np.zeros(6), *, rho: floa
     water; ``cog`` is G in the body frame (m). Raises ValueError if the hull
     is not afloat (nothing, or everything, below z = 0)."""
     cog = np.asarray(cog, float)
-    surface = WettedSurface(mesh, cog)
-    earth, g_earth = place(surface.vertices, cog, pose)
-    pts, weight = surface.gauss(earth, earth[:, 2])
-    x, y, z = pts.T
-    nz = np.tile(weight[:, 2], 3)
-    volume = float(np.dot(z, nz))
-    area = float(-nz.sum())
+
+    def moments(x, y, z, _height):
+        return np.stack([z, x * z, y * z, 0.5 * z * z, np.ones_like(z), x, y, y * y, x * x, x * y], axis=1)
+
+    # row 2 of the resultant of a field f is −∫ f n_z dS
+    s_z, s_xz, s_yz, s_zz, area, s_x, s_y, s_yy, s_xx, s_xy = WettedSurface(mesh, cog).resultant(
+        pose, lambda x, y, z: z, moments)[2]
+    volume = -s_z
     if volume <= 0.0 or area <= 1e-9 * mesh.extent ** 2:
         raise ValueError("the hull does not pierce the free surface in this pose "
                          f"(displaced volume {volume:g} m³, waterplane area {area:g} m²)")
-    centre = np.array([np.dot(x * z, nz), np.dot(y * z, nz), np.dot(0.5 * z * z, nz)]) / volume
-    fx, fy = -np.dot(x, nz) / area, -np.dot(y, nz) / area
-    xr, yr = x - fx, y - fy
-    inertia = -np.array([np.dot(yr * yr, nz), np.dot(xr * xr, nz), np.dot(xr * yr, nz)])
+    centre = -np.array([s_xz, s_yz, s_zz]) / volume
+    fx, fy = s_x / area, s_y / area
+    inertia = np.array([s_yy - fy * fy * area, s_xx - fx * fx * area, s_xy - fx * fy * area])
+    g_earth = cog + check_pose(pose)[:3]
     return Hydrostatics(volume, centre, area, np.array([fx, fy, 0.0]), inertia, g_earth, rho, g)

@@ -134,11 +134,34 @@ def walls(plan_mesh: Mesh, z_levels):
     return vertices, faces
 
 
-def prism(plan_mesh: Mesh, z_levels) -> list:
-    """Patches of the closed prism obtained by extruding a plan vertically
-    between ``z_levels[0]`` and ``z_levels[-1]`` (walls split at every level)."""
-    return [as_patch(plan_mesh, z_levels[0], reverse=True), as_patch(plan_mesh, z_levels[-1]),
-            walls(plan_mesh, z_levels)]
+def quarter_prism(plan, rim, z_levels) -> list:
+    """Patches of a closed prism symmetric about x = 0 and y = 0 from its quarter on
+    x ≥ 0, y ≥ 0: ``plan``, a planar patch (z ignored, normals +z) covering the quarter,
+    and ``rim`` (k, 2), its outer boundary from the +x axis to the +y axis (counter-
+    clockwise seen from above), extruded between ``z_levels[0]`` and ``z_levels[-1]``
+    (walls split at every level). The quarter is mirrored with its quad splits
+    (:func:`quadrants`), so the hull's triangles are mirror images of each other."""
+    vertices, faces = plan
+    z = np.asarray(z_levels, float)
+    bottom, deck = vertices.copy(), vertices.copy()
+    bottom[:, 2], deck[:, 2] = z[0], z[-1]
+    rim = np.asarray(rim, float)
+    wall = np.concatenate([np.repeat(rim[:, None, :], len(z), axis=1),
+                           np.broadcast_to(z[None, :, None], (len(rim), len(z), 1))], axis=-1)
+    return [*quadrants((bottom, np.asarray(faces)[:, ::-1])), *quadrants((deck, faces)),
+            *quadrants(grid_patch(wall))]
+
+
+def quarter_disk(radius: float, angles, n_rings: int):
+    """The quarter x ≥ 0, y ≥ 0 of the polygon of nodes ``radius·(cos, sin)(angles)``,
+    ``angles`` increasing from 0 to π/2 inclusive, as a planar patch (normals +z) of
+    ``n_rings`` rings of quads (the innermost collapse into triangles at the centre when
+    welded), and its outer rim (k, 2) from the +x axis to the +y axis."""
+    unit = np.column_stack([np.cos(angles), np.sin(angles)])
+    unit[-1, 0] = unit[0, 1] = 0.0                         # exactly on the axes: the mirrors weld
+    radii = radius * np.arange(n_rings + 1) / n_rings
+    pts = radii[None, :, None] * unit[:, None, :]           # (angles, rings, 2)
+    return grid_patch(np.concatenate([pts, np.zeros(pts.shape[:2] + (1,))], axis=-1), reverse=True), radius * unit
 
 
 def waterline_levels(draft: float, freeboard: float, dz: float, min_below: int = 1) -> np.ndarray:

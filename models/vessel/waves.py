@@ -40,10 +40,10 @@ from . import checks
 
 _MIN_COMPONENTS = 4   # fewest JONSWAP components
 _TAYLOR_POINTS = 16   # fewest points summed by Taylor series about lattice nodes (fewer: term by term)
-_TAYLOR_ORDER = 15    # order M of those series, points at several depths (square lattice)
+_TAYLOR_ORDER = 13    # order M of those series, points at several depths (square lattice)
 _TAYLOR_REACH = 0.5   # k_max·r, 2r the lattice spacing, points at several depths
-_ROW_ORDER = 11       # order M, points at a single depth (one row of nodes)
-_ROW_REACH = 0.25     # k_max·r, points at a single depth
+_ROW_ORDER = 13       # order M, points at a single depth (one row of nodes)
+_ROW_REACH = 0.5      # k_max·r, points at a single depth
 _NODE_BATCH = 4       # lattice nodes per matrix product of the Taylor table
 
 
@@ -139,11 +139,12 @@ class WaveField:
         array of depths the nodes form a square lattice of spacing 2r (r =
         ``_TAYLOR_REACH``/k_max) over the points' bounding box in (depth, s), so |δ| ≤
         √2·r, and the series of order M = ``_TAYLOR_ORDER`` is truncated below Σ|c_j|
-        (√2·0.5)^(M+1)/(M+1)! e^(√2·0.5) = 3.8·10⁻¹⁶ Σ|c_j|: round-off level (the terms
+        (√2·0.5)^(M+1)/(M+1)! e^(√2·0.5) = 1.8·10⁻¹³ Σ|c_j| (1.3·10⁻¹² m of head in Hs 3 m seas,
+        where Σ|c_j| ≈ 7 m; two more orders would reach round-off at 12 % more cost; the terms
         are bounded by Σ|c_j| e^{k_max r}(k_max|δ|)^m/m!, so there is no cancellation).
         For a single depth (elevations) the nodes are one row of spacing 2r (r =
         ``_ROW_REACH``/k_max), δ = i·δ_s with |δ_s| ≤ r, and M = ``_ROW_ORDER``: below
-        0.25^12/12! e^0.25 = 1.6·10⁻¹⁶ Σ|c_j|, in real arithmetic (Re Σ F⁽ᵐ⁾ i^m δ_s^m/m!).
+        0.5^14/14! e^0.5 = 1.2·10⁻¹⁵ Σ|c_j|, in real arithmetic (Re Σ F⁽ᵐ⁾ i^m δ_s^m/m!).
         Cost: nodes × components × (M + 1) for the table — a hull of length L at depths
         down to D has ~(L/2r)(D/2r + 1) nodes, a few dozen to a few hundred — then M
         multiply-adds per point (complex; real for a single depth), instead of a sum
@@ -225,7 +226,7 @@ class WaveField:
     def _elevation(self, s: np.ndarray, t: float) -> np.ndarray:
         """ζ (m) at along-wave coordinates ``s`` (m) at time t (s). The single-depth
         table (:meth:`real_series`) is kept for later calls at the same t whose points lie
-        within its span: a hull's Gauss points lie within the span of its vertices."""
+        within its span: a hull's centroids and cut points lie within the span of its vertices."""
         if s.size < _TAYLOR_POINTS or not self.k.size:
             return self._series(s, 0.0, t)
         flat = s.ravel()
@@ -239,13 +240,17 @@ class WaveField:
         """ζ (m) at earth-frame points (x, y) (any equal shapes) at time t (s)."""
         return self._elevation(np.asarray(x, float) * self._cos + np.asarray(y, float) * self._sin, t)
 
+    def stretched_head(self, x, y, z, clearance, t: float) -> np.ndarray:
+        """Pressure over ρg (m) at earth-frame points (arrays x, y, z) whose clearance
+        z − ζ (m, ≤ 0) is known, Wheeler-stretched (module doc)."""
+        return -z + self._series(x * self._cos + y * self._sin, clearance, t)
+
     def pressure_head(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Pressure over ρg (m) at earth-frame ``points`` (n, 3), Wheeler-stretched
         (module doc), and the elevation ζ above each point; valid for z ≤ ζ."""
         x, y, z = points.T
-        s = x * self._cos + y * self._sin
-        zeta = self._elevation(s, t)
-        return -z + self._series(s, z - zeta, t), zeta
+        zeta = self.elevation(x, y, t)
+        return self.stretched_head(x, y, z, z - zeta, t), zeta
 
     def particle_velocity(self, points: np.ndarray, surface, t: float) -> np.ndarray:
         """(n, 3) water velocity (m/s, earth axes) at earth-frame ``points`` (n, 3) at t:

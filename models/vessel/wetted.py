@@ -1,118 +1,153 @@
-"""Instantaneous wetted surface: triangles of a placed hull clipped at a
-free surface, with a second-order Gauss rule on every (sub)triangle.
+"""Instantaneous wetted surface: the triangles of a placed hull clipped at a
+free surface, and the force and moment of a field integrated over the wet part.
 
-Vectorised NumPy; this runs every time step. A triangle with one or two
-vertices above the surface is cut where its edges cross it, the crossing
-point found by linear interpolation of the vertical clearance d = z − ζ(x, y)
-along the edge (exact for a flat surface; for waves, an error of the order
-of the curvature of ζ times the squared edge length). The kept part is one
-or two triangles of the same orientation.
+A triangle with one or two vertices above the free surface is cut where its
+edges cross it, found by linear interpolation of the vertices' clearances
+d = z − ζ(x, y) along the edges (exact for a flat surface; for waves, an error
+of the order of the curvature of ζ times the squared edge length); the cut
+points are on the surface by construction (d = 0 there). The wet part of a cut
+triangle is a triangle or a quadrilateral; the quadrilateral is taken as the
+mean of its two splits into triangles, so that mirror-image triangles give
+mirror-image parts (one split would seed roll in head seas).
 
-Quadrature: the symmetric 3-point rule with points at barycentric
-coordinates (2/3, 1/6, 1/6) and permutations, weights 1/3 — exact for
-polynomials of degree 2, hence exact for volumes, first and second moments
-of a flat-sided body in calm water (MOTSIM used second-order Gauss
-quadrature per (sub)panel).
+Quadrature, on every (sub)triangle: weights 1/12 at the three corners and 3/4
+at the centroid, ∫_T f dS ≈ A (Σ f_i / 12 + ¾ f_c). It is exact for
+polynomials of degree 2 — hence exact for volumes, first and second moments of
+a flat-sided body in calm water — the degree of the second-order Gauss rule
+MOTSIM used per (sub)panel. Its corner nodes are shared: a field is evaluated
+at the wet vertices, the cut points and one centroid per wet (sub)triangle,
+about 2 600 points on the default ship against 4 752 for the 3-point Gauss
+rule. The fully wetted triangles — most of them — are summed in the body frame
+with weights fixed at construction; only the cut ones are integrated afresh.
+Points are stored component-first, (3, n): placing them is one small matrix
+product.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-def cross_rows(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (np.cross is slow on small rows)."""
-    return np.stack([u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1],
-                     u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2],
-                     u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]], axis=1)
+from .kinematics import check_pose, rotation_matrix
+
+_CORNER, _CENTROID = 1.0 / 12.0, 0.75                # quadrature weights over the area
+_SCALE = np.array([_CORNER, _CORNER, _CORNER, _CENTROID])
+# The wet part of a cut triangle by its local nodes a, b, c, ab, ac (a the odd vertex, ab
+# and ac the crossings of its edges from a): one wet vertex a, the triangle (a, ab, ac);
+# one dry vertex a, the quadrilateral (b, c, ac, ab) as the mean of its two splits,
+# (b, c, ac), (b, ac, ab) and (b, c, ab), (c, ac, ab), each at weight ½
+_ONE_WET = np.array([[0, 3, 4]])
+_ONE_DRY = np.array([[1, 2, 4], [1, 4, 3], [1, 2, 3], [2, 4, 3]])
 
 
-def _pick(rotation, i0, i1, i2):
-    """Vertex indices after cyclically rotating each triangle by ``rotation`` (0, 1, 2)."""
-    first = np.where(rotation == 0, i0, np.where(rotation == 1, i1, i2))
-    second = np.where(rotation == 0, i1, np.where(rotation == 1, i2, i0))
-    third = np.where(rotation == 0, i2, np.where(rotation == 1, i0, i1))
-    return first, second, third
+def cross3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Cross product of vectors stored component-first, u, v of shape (3, ...) (broadcast)."""
+    return np.stack([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]])
 
 
-def clip_triangles(vertices: np.ndarray, clearance: np.ndarray, tri: np.ndarray):
-    """Submerged parts of the triangles ``tri`` (k, 3) of a placed surface.
-
-    vertices (n, 3): positions; clearance (n,): height of each vertex above the
-    free surface (< 0 submerged). Returns the corners (a, b, c), each (j, 3),
-    of triangles covering the part with clearance ≤ 0, oriented as their
-    parent (axis reductions are avoided: they are slow on (k, 3) arrays, and
-    rows are gathered by ``take``/``compress``: 3–4× faster than fancy indexing)."""
-    i0, i1, i2 = tri[:, 0], tri[:, 1], tri[:, 2]
-    d0, d1, d2 = clearance[i0], clearance[i1], clearance[i2]
-    w0, w1, w2 = d0 < 0.0, d1 < 0.0, d2 < 0.0
-    n_wet = w0.astype(np.int8) + w1 + w2
-    full = n_wet == 3
-    corners = [[vertices.take(i.compress(full), axis=0)] for i in (i0, i1, i2)]
-    for count in (1, 2):
-        sel = n_wet == count
-        if not sel.any():
-            continue
-        odd = (w0, w1) if count == 1 else (~w0, ~w1)      # the lone wet / lone dry vertex
-        rotation = np.where(odd[0].compress(sel), 0, np.where(odd[1].compress(sel), 1, 2))
-        ia, ib, ic = _pick(rotation, i0.compress(sel), i1.compress(sel), i2.compress(sel))
-        a, b, c = (vertices.take(i, axis=0) for i in (ia, ib, ic))
-        da, db, dc = clearance.take(ia), clearance.take(ib), clearance.take(ic)
-        ab = a + (da / (da - db))[:, None] * (b - a)
-        ac = a + (da / (da - dc))[:, None] * (c - a)
-        if count == 1:                                    # only a is wet
-            new = [(a, ab, ac)]
-        else:                                             # a is dry: quad b, c, ac, ab
-            new = [(b, c, ac), (b, ac, ab)]
-        for t in new:
-            for k in range(3):
-                corners[k].append(t[k])
-    return tuple(np.concatenate(c) for c in corners)
-
-
-def quadrature(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss points of triangles (a, b, c) (each (j, 3)): a (3j, 3) array, the
-    j first points, then the j second, then the j third; and each triangle's
-    vector area over 3, n·S/3 (j, 3), m², the weight of each of its points
-    (n by the right-hand rule on a → b → c)."""
-    s = (a + b + c) / 6.0
-    points = np.concatenate([s + 0.5 * a, s + 0.5 * b, s + 0.5 * c])
-    return points, cross_rows(b - a, c - a) / 6.0
+def node_weights(corners: np.ndarray) -> np.ndarray:
+    """(6, j, 4) quadrature weights of the three corners and the centroid of triangles
+    ``corners`` (3, j, 3: component, triangle, corner; positions about the moment
+    centre, n by the right-hand rule on the corners' order): Σ value × weight over a
+    triangle's four nodes is (∫ f n dS, ∫ f r × n dS) by the rule of the module doc."""
+    r0, r1, r2 = corners[:, :, 0], corners[:, :, 1], corners[:, :, 2]
+    area = 0.5 * cross3(r1 - r0, r2 - r0)
+    nodes = np.concatenate([corners, corners.mean(axis=2, keepdims=True)], axis=2)
+    scaled = area[:, :, None] * _SCALE
+    return np.concatenate([scaled, cross3(nodes, scaled)])
 
 
 class WettedSurface:
     """The triangles of a closed hull, ready to be clipped every time step.
 
-    mesh: hull in the body frame; ``reference``: body point (m) the vertices
-    are stored relative to (G), so placing them is one matrix product."""
+    mesh: hull in the body frame (normals into the fluid); ``reference``: body
+    point G (m) the vertices are stored relative to and moments are taken about."""
 
     def __init__(self, mesh, reference):
         self.reference = np.asarray(reference, float)
-        self.vertices = mesh.vertices - self.reference
         self.triangles = mesh.triangles()
+        self._points = np.ascontiguousarray((mesh.vertices - self.reference).T)    # (3, n), body frame about G
+        self._columns = tuple(np.ascontiguousarray(self.triangles[:, k]) for k in range(3))
+        # each triangle's vertices starting from its first, second and third corner
+        self._rotations = np.stack([self.triangles, self.triangles[:, [1, 2, 0]], self.triangles[:, [2, 0, 1]]])
+        corners = self._points[:, self.triangles]                                 # (3, k, 3)
+        self._centroids = corners.mean(axis=2)                                     # (3, k)
+        weights = node_weights(corners)                                            # (6, k, 4)
+        self._corner_weights = np.ascontiguousarray(weights[:, :, :3].transpose(1, 2, 0))  # (k, 3, 6)
+        self._centroid_weights = np.ascontiguousarray(weights[:, :, 3].T)          # (k, 6)
+        # the vertices' weights summed over every triangle, as if all were fully wetted
+        self._vertex_weights = np.zeros((self._points.shape[1], 6))
+        np.add.at(self._vertex_weights, self.triangles.ravel(), self._corner_weights.reshape(-1, 6))
 
-    def gauss(self, earth_vertices: np.ndarray, clearance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Gauss points and weights (see :func:`quadrature`) of the wetted part,
-        given the placed vertices (n, 3) and their clearance (n,) above the free
-        surface (< 0 submerged)."""
-        return quadrature(*clip_triangles(earth_vertices, clearance, self.triangles))
+    def resultant(self, pose, clearance, field) -> np.ndarray:
+        """Force and moment about G of a field f on the wetted part of the hull placed
+        at ``pose`` (:mod:`models.vessel.kinematics`): (−∫ f n dS, −∫ f (r − r_G) × n dS),
+        earth axes, shape (6,) or (6, m) for a field of shape (points,) or (points, m)
+        (N and N·m for a pressure in Pa).
 
+        clearance(x, y, z) -> (p,): height (m) of earth-frame points (coordinate arrays)
+        above the free surface (< 0 submerged); field(x, y, z, heights) -> (p,) or
+        (p, m): the field at submerged earth-frame points given their clearance (0 at
+        the cut points, module doc)."""
+        pose = check_pose(pose)
+        rot = rotation_matrix(*pose[3:])
+        origin = (self.reference + pose[:3])[:, None]
+        earth = rot @ self._points + origin
+        height = clearance(*earth)
+        wet = height < 0.0
+        w0, w1, w2 = (wet.take(i) for i in self._columns)
+        every = w0 & w1 & w2
+        full, partial = np.flatnonzero(every), np.flatnonzero((w0 | w1 | w2) & ~every)
+        corners, nodes, whole, cuts = self._cut(partial, w0, w1, w2, height)
+        r0, r1, r2 = corners
+        n, c, j = len(height), cuts.shape[1], nodes.shape[1]
+        wet_vertices = np.flatnonzero(wet)
+        centres = rot @ np.concatenate([self._centroids.take(full, axis=1), (r0 + r1 + r2) / 3.0], axis=1) + origin
+        values = field(*np.concatenate([earth.take(wet_vertices, axis=1), centres, rot @ cuts + origin], axis=1),
+                       np.concatenate([height.take(wet_vertices), clearance(*centres), np.zeros(c)]))
+        rows = values.reshape(len(values), int(np.prod(values.shape[1:]))).T      # (m, points)
+        v, f = len(wet_vertices), len(full)
+        node_values = np.zeros((len(rows), n + c), values.dtype)                  # vertices, then cut points
+        node_values[:, wet_vertices] = rows[:, :v]
+        node_values[:, n:] = rows[:, v + f + j:]
+        # the vertices' weights of all triangles, less the cut ones' corners, plus the full
+        # triangles' centroids
+        own = node_values[:, :n].take(self.triangles.take(partial, axis=0), axis=1)      # (m, p, 3)
+        body = (node_values[:, :n] @ self._vertex_weights + rows[:, v:v + f] @ self._centroid_weights.take(full, axis=0)
+                - own.reshape(len(rows), -1) @ self._corner_weights.take(partial, axis=0).reshape(-1, 6))
+        # plus the cut ones' wet parts (rule of the module doc on each sub-triangle)
+        at = node_values.take(nodes, axis=1)                                      # (m, 3, j)
+        centre = rows[:, v + f:v + f + j]
+        area = 0.5 * cross3(r1 - r0, r2 - r0)                                      # (3, j)
+        area[:, whole:] *= 0.5
+        arm = np.einsum("xkj,mkj->xmj", corners.transpose(1, 0, 2), at) * _CORNER \
+            + ((r0 + r1 + r2) * (_CENTROID / 3.0))[:, None] * centre               # ∫ f r dS / A: (3, m, j)
+        force = (body[:, :3] + ((at[:, 0] + at[:, 1] + at[:, 2]) * _CORNER + centre * _CENTROID) @ area.T).T
+        moment = body[:, 3:].T + np.stack([arm[1] @ area[2] - arm[2] @ area[1], arm[2] @ area[0] - arm[0] @ area[2],
+                                           arm[0] @ area[1] - arm[1] @ area[0]])
+        out = -np.concatenate([rot @ force, rot @ moment])
+        return out.reshape((6,) + values.shape[1:])
 
-def per_triangle(values: np.ndarray) -> np.ndarray:
-    """Sum over the 3 Gauss points of each triangle of point ``values``
-    ((3j,) or (3j, m), ordered as :func:`quadrature` returns points)."""
-    j = len(values) // 3
-    return values[:j] + values[j:2 * j] + values[2 * j:]
-
-
-def pressure_resultant(pressure: np.ndarray, points: np.ndarray, weight: np.ndarray,
-                       centre: np.ndarray) -> np.ndarray:
-    """Force and moment about ``centre`` of a pressure on the wetted surface:
-    (6, m) = (−∫ p n dS, −∫ p (r − centre) × n dS) for ``pressure`` (3j, m)
-    at the Gauss ``points`` (3j, 3) with ``weight`` (j, 3) from :func:`quadrature`
-    (any pressure unit; N and N·m for Pa)."""
-    arm = points - centre
-    ax, ay, az = (per_triangle(pressure * arm[:, i:i + 1]) for i in range(3))
-    wx, wy, wz = weight.T
-    force = per_triangle(pressure).T @ weight
-    moment = np.stack([ay.T @ wz - az.T @ wy, az.T @ wx - ax.T @ wz, ax.T @ wy - ay.T @ wx], axis=1)
-    return -np.concatenate([force, moment], axis=1).T
+    def _cut(self, partial, w0, w1, w2, height):
+        """The wet parts of the cut triangles ``partial`` (indices) as sub-triangles
+        (:data:`_ONE_WET`, :data:`_ONE_DRY`): their corners (3 corners, 3, j) (body frame
+        about G), each corner's node (3, j) — a vertex index, or n + i for the i-th cut
+        point — how many of them, first, are whole (the rest are splits, at weight ½), and
+        the cut points (3, 2p) (body frame) where the edges cross the surface by linear
+        interpolation of the vertices' ``height``."""
+        wa, wb, wc = (w.take(partial) for w in (w0, w1, w2))
+        single = (wa.astype(np.int8) + wb + wc) == 1
+        # the odd vertex: the lone wet one (single) or the lone dry one
+        later = wa != single
+        odd = later.astype(np.intp) + (later & (wb != single))
+        tri = self._rotations[odd, partial]                                        # (p, 3): a, b, c
+        corners = self._points.take(tri, axis=1)                                   # (3, p, 3)
+        depth = height.take(tri)
+        along = depth[:, :1] / (depth[:, :1] - depth[:, 1:])                       # (p, 2): on ab, ac
+        cuts = corners[:, :, :1] + along * (corners[:, :, 1:] - corners[:, :, :1])  # (3, p, 2)
+        n, p = len(height), len(partial)
+        local = np.concatenate([corners, cuts], axis=2).reshape(3, -1)            # a, b, c, ab, ac per row
+        ids = np.concatenate([tri, np.arange(n, n + 2 * p).reshape(p, 2)], axis=1).ravel()
+        ones, twos = np.flatnonzero(single), np.flatnonzero(~single)
+        pick = np.concatenate([(5 * ones[:, None] + _ONE_WET).ravel(),
+                               (5 * twos[:, None, None] + _ONE_DRY).ravel()]).reshape(-1, 3).T  # (3, j) into local
+        return local.take(pick, axis=1).transpose(1, 0, 2), ids.take(pick), len(ones), cuts.reshape(3, -1)

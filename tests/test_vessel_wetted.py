@@ -1,0 +1,63 @@
+"""The wetted-surface quadrature (models.vessel.wetted) in waves: convergence against the
+same rule on a finer mesh of the same hull, and mirror symmetry."""
+
+import numpy as np
+import pytest
+
+from models.vessel import hulls
+from models.vessel.froude_krylov import NonlinearFroudeKrylov
+from models.vessel.hull_build import DEFAULT_SHIP
+from models.vessel.mesh import weld
+from models.vessel.waves import WaveField
+
+RHO, G = 1025.0, 9.81
+
+
+def refined(mesh, levels: int):
+    """``mesh`` with every triangle split into 4 at its edge midpoints, ``levels`` times:
+    the same faceted hull, panels 2^levels times smaller."""
+    vertices, tri = mesh.vertices, mesh.triangles()
+    for _ in range(levels):
+        a, b, c = (vertices[tri[:, k]] for k in range(3))
+        ab, bc, ca = (a + b) / 2, (b + c) / 2, (c + a) / 2
+        corners = np.stack([np.stack(t, axis=1) for t in
+                            ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))], axis=1).reshape(-1, 3, 3)
+        merged = weld(corners.reshape(-1, 3), np.arange(len(corners) * 3).reshape(-1, 3))
+        vertices, tri = merged.vertices, merged.triangles()
+    return weld(vertices, tri)
+
+
+@pytest.fixture(scope="module")
+def ship():
+    mesh = hulls.wigley(**DEFAULT_SHIP.shape)
+    return NonlinearFroudeKrylov(mesh, DEFAULT_SHIP.cog, RHO, G), NonlinearFroudeKrylov(refined(mesh, 2), DEFAULT_SHIP.cog, RHO, G)
+
+
+@pytest.mark.parametrize("heading", [180.0, 135.0])
+def test_fk_force_converges_to_the_refined_mesh(ship, heading):
+    """Default ship in JONSWAP Hs 3 m, Tp 9 s, at poses spanning its motions in that sea
+    (heave ±1 m, pitch ±0.02 rad, roll ±0.03 rad), 24 instants: the force with the
+    default panels equals the same rule on panels 4 times smaller within 1e-4 of the rms
+    dynamic force (forces) or moment (moments), per component (measured ≤ 4e-6; a rule
+    exact only for linear fields, the vertex values alone, is off by 1–3e-3 and fails)."""
+    base, fine = ship
+    waves = WaveField.jonswap(3.0, 9.0, 3.3, np.radians(heading), seed=4)
+    rng = np.random.default_rng(7)
+    poses = rng.uniform(-1, 1, (24, 6)) * [0.5, 0.5, 1.0, 0.03, 0.02, 0.01]
+    times = 200.0 + 7.3 * np.arange(24)
+    coarse = np.array([base.force(p, t, waves) for p, t in zip(poses, times)])
+    ref = np.array([fine.force(p, t, waves) for p, t in zip(poses, times)])
+    dynamic = ref.std(axis=0)
+    scale = np.repeat([np.linalg.norm(dynamic[:3]), np.linalg.norm(dynamic[3:])], 3)   # forces, moments
+    error = np.sqrt(((coarse - ref) ** 2).mean(axis=0)) / scale
+    print(f"heading {heading}: rms error / rms dynamic force or moment", np.array2string(error, precision=2))
+    assert np.all(error < 1e-4)
+
+
+def test_head_seas_give_no_side_force_on_the_symmetric_hull(ship):
+    """Head seas on the default ship at a pose in its plane of symmetry: sway force, roll
+    and yaw moments vanish to round-off (1e-12 of the vertical force), over 40 instants."""
+    base, _ = ship
+    waves = WaveField.jonswap(3.0, 9.0, 3.3, np.pi, seed=1)
+    f = np.array([base.force(np.array([0.3, 0.0, -0.2, 0.0, 0.01, 0.0]), t, waves) for t in np.linspace(100, 200, 40)])
+    assert np.abs(f[:, [1, 3, 5]]).max() < 1e-12 * np.abs(f[:, 2]).max()
