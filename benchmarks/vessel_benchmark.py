@@ -37,6 +37,8 @@ THREE_HOURS = 3 * 3600.0
 
 FMU_LOOP = r"""
 import json, sys, time
+if sys.argv[5] == "0":
+    sys.modules["numba"] = None          # as on a host without numba: the NumPy-only resultant
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 fmu_path, duration, dt, nonlinear = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4] == "1"
@@ -71,10 +73,11 @@ print(json.dumps({"init": init, "wall": wall, "steps": steps, "aframe_rms": (sq 
 """
 
 
-def fmu_run(fmu: Path, duration: float, nonlinear: bool) -> dict:
+def fmu_run(fmu: Path, duration: float, nonlinear: bool, numba: bool = True) -> dict:
+    """One run of ``FMU_LOOP`` in a fresh process; ``numba=False`` hides numba from it."""
     with tempfile.TemporaryDirectory() as tmp:
-        proc = subprocess.run([sys.executable, "-c", FMU_LOOP, str(fmu), str(duration), str(DT), "1" if nonlinear else "0"],
-                              capture_output=True, text=True, check=True, cwd=tmp)
+        proc = subprocess.run([sys.executable, "-c", FMU_LOOP, str(fmu), str(duration), str(DT), "1" if nonlinear else "0",
+                               "1" if numba else "0"], capture_output=True, text=True, check=True, cwd=tmp)
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
@@ -97,13 +100,15 @@ def main() -> int:
     fmu = args.fmu if args.fmu.exists() else build("Vessel", args.fmu.parent)
     print(f"FMU size: {fmu.stat().st_size / 1e6:.2f} MB ({fmu})")
     note = "" if args.duration >= THREE_HOURS else f" (from {args.duration:g} s, extrapolated to 3 h)"
-    for nonlinear in (True, False):
-        r = min((fmu_run(fmu, args.duration, nonlinear) for _ in range(max(1, args.repeat))), key=lambda r: r["wall"])
+    cases = (("non-linear FK, numba  ", True, True), ("non-linear FK, NumPy  ", True, False),
+             ("linear FK             ", False, True))
+    for label, nonlinear, numba in cases:
+        r = min((fmu_run(fmu, args.duration, nonlinear, numba) for _ in range(max(1, args.repeat))),
+                key=lambda r: r["wall"])
         rtf = r["steps"] * DT / r["wall"]
-        print(f"{'non-linear' if nonlinear else 'linear    '} FK: {rtf:7.1f}x real time, "
-              f"{1e3 * r['wall'] / r['steps']:.2f} ms per step, 3 h in {THREE_HOURS / rtf / 60:.1f} min{note}; "
-              f"initialisation {r['init']:.2f} s; A-frame heave rms {r['aframe_rms']:.3f} m, "
-              f"|surge| ≤ {r['surge_max']:.2f} m")
+        print(f"{label}: {rtf:7.1f}x real time, {1e3 * r['wall'] / r['steps']:.2f} ms per step, "
+              f"3 h in {THREE_HOURS / rtf / 60:.1f} min{note}; initialisation {r['init']:.2f} s; "
+              f"A-frame heave rms {r['aframe_rms']:.4f} m, |surge| ≤ {r['surge_max']:.2f} m")
     return 0
 
 

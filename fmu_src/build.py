@@ -43,9 +43,9 @@ FMUS = {
                                 "models/cage_wake.py", "models/tether_kernel.py",
                                 "models/tether_model.py"]),
     "Vessel": dict(script="fmu_src/Vessel.py",
-                   modules=["models/__init__.py", "models/errors.py", "models/parameter_fields.py"]
+                   modules=["models/__init__.py", "models/errors.py", "models/jit.py", "models/parameter_fields.py"]
                    + [f"models/vessel/{m}.py" for m in (
-                       "__init__", "checks", "mesh", "kinematics", "waves", "wetted", "hydrostatics",
+                       "__init__", "checks", "mesh", "kinematics", "waves", "wetted", "wetted_kernels", "hydrostatics",
                        "froude_krylov", "hydrodb", "radiation", "radiation_ss", "equilibrium",
                        "reference_point", "morison", "vessel_params", "vessel_model")],
                    packages=("numpy", "scipy"),

@@ -201,7 +201,10 @@ def _vessel_steps(host, fmu, tensions, dt, t0=0.0):
 
 def scenario_vessel(spec, host):
     """Vessel: run the tension sequence (the first value also at initialisation), save the
-    outputs; then continue from a saved and from a serialised state: same numbers."""
+    outputs; then continue from a saved and from a serialised state: same numbers.
+    ``hide_numba``: run as on a host without numba."""
+    if spec.get("hide_numba"):
+        sys.modules["numba"] = None          # as on a host without numba
     tensions, dt, split = np.load(spec["inputs"]), spec["dt"], spec["split"]
     params = {**spec.get("params", {}), "aframe.tether_tension": float(tensions[0])}
     fmu = host.instance("a", params)
@@ -221,6 +224,7 @@ def scenario_vessel(spec, host):
     close(other)
     np.savez(spec["out"], outputs=np.vstack([head, tail]), names=np.array(VESSEL_OUTPUTS))
     return {"models_file": sys.modules["models"].__file__, "unzip_dir": str(host.dir),
+            "compiled": sys.modules["models.vessel.froude_krylov"].compiled is not None,
             "rollback_identical": bool(np.array_equal(tail, again)),
             "deserialised_identical": bool(np.array_equal(tail, from_blob)), "state_bytes": len(blob)}
 

@@ -15,6 +15,7 @@ import pytest
 
 from conftest import built_fmu, run_in_fresh_host
 from fmu_driver import VESSEL_OUTPUTS
+from models.vessel import froude_krylov
 from models.vessel.hydrodb import HydroDatabase
 from models.vessel.vessel_model import VesselModel
 from models.vessel.vessel_params import DATABASE_FILE, hull_defaults
@@ -93,21 +94,27 @@ def _reference(resources, changes: dict, tensions: np.ndarray) -> np.ndarray:
     return np.array(rows)
 
 
-def test_fresh_host_run_equals_the_model_and_state_continues_bit_for_bit(vessel_fmu, resources, tmp_path):
+@pytest.mark.parametrize("numba", [True, False], ids=["numba", "numpy-only"])
+def test_fresh_host_run_equals_the_model_and_state_continues_bit_for_bit(vessel_fmu, resources, tmp_path,
+                                                                          monkeypatch, numba):
     """JONSWAP Hs 2 m, Tp 9 s, 150° (non-linear FK), tension 200 kN ± 50 kN: the FMU's
-    bundled model gives the in-process model's outputs (to 1e-12); rollback and a
+    bundled model gives the in-process model's outputs (to 1e-12), with its compiled
+    kernels and, on a host without numba, with the NumPy resultant; rollback and a
     serialised state restored in a new instance continue bit for bit."""
     t = DT * np.arange(300)
     tensions = 2e5 + 5e4 * np.sin(2 * np.pi * t / 7.0)
     np.save(tmp_path / "tensions.npy", tensions)
     params = {"wave.kind": 2, "wave.height": 2.0, "wave.period": 9.0, "wave.heading": 150.0, "wave.seed": 3}
     result, output = run_in_fresh_host("vessel", dict(fmu=str(vessel_fmu), inputs=str(tmp_path / "tensions.npy"),
-                                                      dt=DT, split=200, params=params, out=str(tmp_path / "o.npz")),
-                                       tmp_path)
+                                                      dt=DT, split=200, params=params, out=str(tmp_path / "o.npz"),
+                                                      hide_numba=not numba), tmp_path)
     assert result["models_file"].startswith(result["unzip_dir"])
+    assert result["compiled"] == numba, output
     assert result["rollback_identical"] and result["deserialised_identical"], output
     got = np.load(tmp_path / "o.npz")["outputs"]
     changes = dict(wave_kind=2, wave_height=2.0, wave_period=9.0, wave_heading=150.0, wave_seed=3)
+    if not numba:
+        monkeypatch.setattr(froude_krylov, "compiled", None)
     expected = _reference(resources, changes, tensions)
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
     assert np.ptp(got[:, 4]) > 0.1          # heave moves in these waves

@@ -32,6 +32,7 @@ it gives a mean downward (sinkage) force on a submerged bottom.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -45,6 +46,29 @@ _TAYLOR_REACH = 0.5   # k_max·r, 2r the lattice spacing, points at several dept
 _ROW_ORDER = 13       # order M, points at a single depth (one row of nodes)
 _ROW_REACH = 0.5      # k_max·r, points at a single depth
 _NODE_BATCH = 4       # lattice nodes per matrix product of the Taylor table
+
+
+class Lattice(NamedTuple):
+    """Taylor table of Σ c_j e^{k_j u} on a square lattice in (depth, s) (:meth:`WaveField.real_series`):
+    ``table`` (M + 1, rows × stride) complex F⁽ᵐ⁾/m! at the node of column b and row l
+    (index l·stride + b), at s = s_lo + reach + b·spacing, depth = d_lo + reach + l·spacing (m)."""
+    table: np.ndarray
+    s_lo: float
+    d_lo: float
+    spacing: float
+    reach: float
+    columns: int
+    rows: int
+    stride: int
+
+
+class RowTable(NamedTuple):
+    """Single-depth Taylor table of ζ (:meth:`WaveField.surface_table`): ``table`` (M + 1,
+    nodes) real, node b at s = lo + reach + b·spacing (m)."""
+    table: np.ndarray
+    lo: float
+    spacing: float
+    reach: float
 
 
 class WaveField:
@@ -157,16 +181,27 @@ class WaveField:
         if not np.ndim(depth):
             lo, hi = flat.min(), flat.max()
             return self._row_sum(flat, lo, self._row(lo, hi, float(depth), coefficients)).reshape(s.shape)
-        spacing, reach = 2 * self._reach, self._reach
-        s_lo, d = flat.min(), np.ravel(depth)
-        d_lo = d.min()
-        columns = max(1, math.ceil((flat.max() - s_lo) / spacing))
-        rows = max(1, math.ceil((d.max() - d_lo) / spacing))
-        across, down = (flat - s_lo) / spacing, (d - d_lo) / spacing
-        node = np.minimum(across.astype(np.intp), columns - 1)
-        row = np.minimum(down.astype(np.intp), rows - 1)
+        d = np.ravel(depth)
+        lattice = self.lattice(flat.min(), flat.max(), d.min(), d.max(), coefficients)
+        spacing, reach = lattice.spacing, lattice.reach
+        across, down = (flat - lattice.s_lo) / spacing, (d - lattice.d_lo) / spacing
+        node = np.minimum(across.astype(np.intp), lattice.columns - 1)
+        row = np.minimum(down.astype(np.intp), lattice.rows - 1)
         delta = np.empty(flat.size, complex)
         delta.real, delta.imag = spacing * (down - row) - reach, spacing * (across - node) - reach
+        table = np.take(lattice.table, row * lattice.stride + node, axis=1)      # (M + 1, points)
+        total = table[-1].copy()
+        for m in range(_TAYLOR_ORDER - 1, -1, -1):
+            total *= delta
+            total += table[m]
+        return total.real.reshape(s.shape)
+
+    def lattice(self, s_lo: float, s_hi: float, d_lo: float, d_hi: float, coefficients: np.ndarray) -> Lattice:
+        """The Taylor table of :meth:`real_series` for points with s in [s_lo, s_hi] and
+        depth in [d_lo, d_hi] (m)."""
+        spacing, reach = 2 * self._reach, self._reach
+        columns = max(1, math.ceil((s_hi - s_lo) / spacing))
+        rows = max(1, math.ceil((d_hi - d_lo) / spacing))
         along = self._along(s_lo + reach, spacing, columns, coefficients)
         padded = len(along)
         # Re and Im of c_j e^{ik_j s_b} times the rows' e^{k_j d_l} k_j^m/m!: real products in
@@ -178,12 +213,15 @@ class WaveField:
         product = (parts[None] @ taylor[:, None]).reshape(rows, 2, padded, -1)
         table = np.empty((_TAYLOR_ORDER + 1, rows, padded), complex)
         table.real, table.imag = product[:, 0].transpose(2, 0, 1), product[:, 1].transpose(2, 0, 1)
-        table = np.take(table.reshape(_TAYLOR_ORDER + 1, -1), row * padded + node, axis=1)  # (M + 1, points)
-        total = table[-1].copy()
-        for m in range(_TAYLOR_ORDER - 1, -1, -1):
-            total *= delta
-            total += table[m]
-        return total.real.reshape(s.shape)
+        return Lattice(table.reshape(_TAYLOR_ORDER + 1, -1), s_lo, d_lo, spacing, reach, columns, rows, padded)
+
+    def surface_table(self, lo: float, hi: float, t: float) -> RowTable:
+        """The single-depth Taylor table of ζ at time t (s) for s in [lo, hi] (m)
+        (:meth:`real_series`); kept for later calls at the same t within its span."""
+        time, first, last = self._row_key
+        if not (t == time and first <= lo and hi <= last):
+            self._row_key, self._row_table = (t, lo, hi), self._row(lo, hi, 0.0, self.phasors(t))
+        return RowTable(self._row_table, self._row_key[1], 2 * self._row_reach, self._row_reach)
 
     def _along(self, start: float, spacing: float, columns: int, coefficients: np.ndarray) -> np.ndarray:
         """(columns rounded up to a multiple of ``_NODE_BATCH``, n) c_j e^{ik_j s_b} at the
@@ -230,11 +268,8 @@ class WaveField:
         if s.size < _TAYLOR_POINTS or not self.k.size:
             return self._series(s, 0.0, t)
         flat = s.ravel()
-        lo, hi = flat.min(), flat.max()
-        time, first, last = self._row_key
-        if not (t == time and first <= lo and hi <= last):
-            self._row_key, self._row_table = (t, lo, hi), self._row(lo, hi, 0.0, self.phasors(t))
-        return self._row_sum(flat, self._row_key[1], self._row_table).reshape(s.shape)
+        row = self.surface_table(flat.min(), flat.max(), t)
+        return self._row_sum(flat, row.lo, row.table).reshape(s.shape)
 
     def elevation(self, x, y, t: float) -> np.ndarray:
         """ζ (m) at earth-frame points (x, y) (any equal shapes) at time t (s)."""

@@ -60,22 +60,23 @@ class WettedSurface:
     """The triangles of a closed hull, ready to be clipped every time step.
 
     mesh: hull in the body frame (normals into the fluid); ``reference``: body
-    point G (m) the vertices are stored relative to and moments are taken about."""
+    point G (m) the vertices are stored relative to and moments are taken about;
+    ``points`` (3, n): the vertices relative to G."""
 
     def __init__(self, mesh, reference):
         self.reference = np.asarray(reference, float)
         self.triangles = mesh.triangles()
-        self._points = np.ascontiguousarray((mesh.vertices - self.reference).T)    # (3, n), body frame about G
+        self.points = np.ascontiguousarray((mesh.vertices - self.reference).T)    # (3, n), body frame about G
         self._columns = tuple(np.ascontiguousarray(self.triangles[:, k]) for k in range(3))
         # each triangle's vertices starting from its first, second and third corner
         self._rotations = np.stack([self.triangles, self.triangles[:, [1, 2, 0]], self.triangles[:, [2, 0, 1]]])
-        corners = self._points[:, self.triangles]                                 # (3, k, 3)
+        corners = self.points[:, self.triangles]                                 # (3, k, 3)
         self._centroids = corners.mean(axis=2)                                     # (3, k)
         weights = node_weights(corners)                                            # (6, k, 4)
         self._corner_weights = np.ascontiguousarray(weights[:, :, :3].transpose(1, 2, 0))  # (k, 3, 6)
         self._centroid_weights = np.ascontiguousarray(weights[:, :, 3].T)          # (k, 6)
         # the vertices' weights summed over every triangle, as if all were fully wetted
-        self._vertex_weights = np.zeros((self._points.shape[1], 6))
+        self._vertex_weights = np.zeros((self.points.shape[1], 6))
         np.add.at(self._vertex_weights, self.triangles.ravel(), self._corner_weights.reshape(-1, 6))
 
     def resultant(self, pose, clearance, field) -> np.ndarray:
@@ -91,7 +92,7 @@ class WettedSurface:
         pose = check_pose(pose)
         rot = rotation_matrix(*pose[3:])
         origin = (self.reference + pose[:3])[:, None]
-        earth = rot @ self._points + origin
+        earth = rot @ self.points + origin
         height = clearance(*earth)
         wet = height < 0.0
         w0, w1, w2 = (wet.take(i) for i in self._columns)
@@ -140,7 +141,7 @@ class WettedSurface:
         later = wa != single
         odd = later.astype(np.intp) + (later & (wb != single))
         tri = self._rotations[odd, partial]                                        # (p, 3): a, b, c
-        corners = self._points.take(tri, axis=1)                                   # (3, p, 3)
+        corners = self.points.take(tri, axis=1)                                   # (3, p, 3)
         depth = height.take(tri)
         along = depth[:, :1] / (depth[:, :1] - depth[:, 1:])                       # (p, 2): on ab, ac
         cuts = corners[:, :, :1] + along * (corners[:, :, 1:] - corners[:, :, :1])  # (3, p, 2)
