@@ -11,8 +11,10 @@ than 3 h is extrapolated linearly to 3 h (the cost per step does not depend on t
 The capytaine time is the wall time of the BEM solution stored in the database
 (measured when it was built; ``--fresh`` solves it again, uncached). Goals (issue 4):
 non-linear ≥ 100×, linear ≥ 1000× real time. Wall-clock figures: on a shared machine
-take the best of a few runs (``--repeat``). Last measured (600 s, best of 3, loaded 2-core
-machine): non-linear 53.2× real time (0.94 ms per step), linear 1194× (42 µs per step).
+take the best of a few runs (``--repeat``). The non-linear case runs twice: as the
+FMU finds numba (compiled Froude-Krylov kernels) and with numba hidden from the host
+(NumPy only). Last measured (3 h, quiet 2-core machine): non-linear 141.8× real time
+(0.35 ms per step) with numba, 71.1× (0.70 ms) NumPy only; linear 1128× (44 µs).
 
     .venv/bin/python benchmarks/vessel_benchmark.py [--duration 600] [--repeat 3] [--fresh]
 """
@@ -76,8 +78,9 @@ print(json.dumps({"init": init, "wall": wall, "steps": steps, "aframe_rms": (sq 
 def fmu_run(fmu: Path, duration: float, nonlinear: bool, numba: bool = True) -> dict:
     """One run of ``FMU_LOOP`` in a fresh process; ``numba=False`` hides numba from it."""
     with tempfile.TemporaryDirectory() as tmp:
-        proc = subprocess.run([sys.executable, "-c", FMU_LOOP, str(fmu), str(duration), str(DT), "1" if nonlinear else "0",
-                               "1" if numba else "0"], capture_output=True, text=True, check=True, cwd=tmp)
+        flags = ["1" if nonlinear else "0", "1" if numba else "0"]
+        proc = subprocess.run([sys.executable, "-c", FMU_LOOP, str(fmu), str(duration), str(DT), *flags],
+                              capture_output=True, text=True, check=True, cwd=tmp)
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 

@@ -30,8 +30,9 @@ def refined(mesh, levels: int):
 
 @pytest.fixture(scope="module")
 def ship():
+    """The default ship's Froude-Krylov model, and the same on its mesh refined twice."""
     mesh = hulls.wigley(**DEFAULT_SHIP.shape)
-    return NonlinearFroudeKrylov(mesh, DEFAULT_SHIP.cog, RHO, G), NonlinearFroudeKrylov(refined(mesh, 2), DEFAULT_SHIP.cog, RHO, G)
+    return tuple(NonlinearFroudeKrylov(m, DEFAULT_SHIP.cog, RHO, G) for m in (mesh, refined(mesh, 2)))
 
 
 @pytest.mark.parametrize("heading", [180.0, 135.0])

@@ -29,14 +29,14 @@ import numpy as np
 
 from .kinematics import check_pose, rotation_matrix
 
-_CORNER, _CENTROID = 1.0 / 12.0, 0.75                # quadrature weights over the area
-_SCALE = np.array([_CORNER, _CORNER, _CORNER, _CENTROID])
+CORNER_WEIGHT, CENTROID_WEIGHT = 1.0 / 12.0, 0.75                # quadrature weights over the area
+_SCALE = np.array([CORNER_WEIGHT, CORNER_WEIGHT, CORNER_WEIGHT, CENTROID_WEIGHT])
 # The wet part of a cut triangle by its local nodes a, b, c, ab, ac (a the odd vertex, ab
 # and ac the crossings of its edges from a): one wet vertex a, the triangle (a, ab, ac);
 # one dry vertex a, the quadrilateral (b, c, ac, ab) as the mean of its two splits,
 # (b, c, ac), (b, ac, ab) and (b, c, ab), (c, ac, ab), each at weight ½
-_ONE_WET = np.array([[0, 3, 4]])
-_ONE_DRY = np.array([[1, 2, 4], [1, 4, 3], [1, 2, 3], [2, 4, 3]])
+PARTS_ONE_WET = np.array([[0, 3, 4]])
+PARTS_ONE_DRY = np.array([[1, 2, 4], [1, 4, 3], [1, 2, 3], [2, 4, 3]])
 
 
 def cross3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -120,9 +120,9 @@ class WettedSurface:
         centre = rows[:, v + f:v + f + j]
         area = 0.5 * cross3(r1 - r0, r2 - r0)                                      # (3, j)
         area[:, whole:] *= 0.5
-        arm = np.einsum("xkj,mkj->xmj", corners.transpose(1, 0, 2), at) * _CORNER \
-            + ((r0 + r1 + r2) * (_CENTROID / 3.0))[:, None] * centre               # ∫ f r dS / A: (3, m, j)
-        force = (body[:, :3] + ((at[:, 0] + at[:, 1] + at[:, 2]) * _CORNER + centre * _CENTROID) @ area.T).T
+        arm = np.einsum("xkj,mkj->xmj", corners.transpose(1, 0, 2), at) * CORNER_WEIGHT \
+            + ((r0 + r1 + r2) * (CENTROID_WEIGHT / 3.0))[:, None] * centre               # ∫ f r dS / A: (3, m, j)
+        force = (body[:, :3] + ((at[:, 0] + at[:, 1] + at[:, 2]) * CORNER_WEIGHT + centre * CENTROID_WEIGHT) @ area.T).T
         moment = body[:, 3:].T + np.stack([arm[1] @ area[2] - arm[2] @ area[1], arm[2] @ area[0] - arm[0] @ area[2],
                                            arm[0] @ area[1] - arm[1] @ area[0]])
         out = -np.concatenate([rot @ force, rot @ moment])
@@ -130,7 +130,7 @@ class WettedSurface:
 
     def _cut(self, partial, w0, w1, w2, height):
         """The wet parts of the cut triangles ``partial`` (indices) as sub-triangles
-        (:data:`_ONE_WET`, :data:`_ONE_DRY`): their corners (3 corners, 3, j) (body frame
+        (:data:`PARTS_ONE_WET`, :data:`PARTS_ONE_DRY`): their corners (3 corners, 3, j) (body frame
         about G), each corner's node (3, j) — a vertex index, or n + i for the i-th cut
         point — how many of them, first, are whole (the rest are splits, at weight ½), and
         the cut points (3, 2p) (body frame) where the edges cross the surface by linear
@@ -149,6 +149,6 @@ class WettedSurface:
         local = np.concatenate([corners, cuts], axis=2).reshape(3, -1)            # a, b, c, ab, ac per row
         ids = np.concatenate([tri, np.arange(n, n + 2 * p).reshape(p, 2)], axis=1).ravel()
         ones, twos = np.flatnonzero(single), np.flatnonzero(~single)
-        pick = np.concatenate([(5 * ones[:, None] + _ONE_WET).ravel(),
-                               (5 * twos[:, None, None] + _ONE_DRY).ravel()]).reshape(-1, 3).T  # (3, j) into local
+        pick = np.concatenate([(5 * ones[:, None] + PARTS_ONE_WET).ravel(),
+                               (5 * twos[:, None, None] + PARTS_ONE_DRY).ravel()]).reshape(-1, 3).T  # (3, j) into local
         return local.take(pick, axis=1).transpose(1, 0, 2), ids.take(pick), len(ones), cuts.reshape(3, -1)

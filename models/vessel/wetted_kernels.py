@@ -25,7 +25,7 @@ import numpy as np
 from models.jit import njit
 
 from .kinematics import rotation_matrix
-from .wetted import _CENTROID, _CORNER, _ONE_DRY, _ONE_WET
+from .wetted import CENTROID_WEIGHT, CORNER_WEIGHT, PARTS_ONE_DRY, PARTS_ONE_WET
 
 
 @njit
@@ -55,6 +55,7 @@ def _row_value(s, lo, spacing, reach, table):
 
 @njit
 def _add_node(xyz, s, depth, count, x, y, z, along, clearance):
+    """Store node ``count`` (earth position, along-wave coordinate, clearance); returns count + 1."""
     xyz[0, count], xyz[1, count], xyz[2, count] = x, y, z
     s[count], depth[count] = along, clearance
     return count + 1
@@ -110,15 +111,15 @@ def wet_nodes(points, triangles, rot, origin, cos_b, sin_b, row_lo, row_spacing,
                 ids[q] = count
                 count = _add_node(xyz, s, depth, count, corner[q, 0], corner[q, 1], corner[q, 2],
                                   corner[q, 0] * cos_b + corner[q, 1] * sin_b, 0.0)
-            pieces = len(_ONE_WET) if single else len(_ONE_DRY)
+            pieces = len(PARTS_ONE_WET) if single else len(PARTS_ONE_DRY)
             share = 1.0 if single else 0.5
         for p in range(pieces):
             if wet == 3:
                 a, b, c = 0, 1, 2
             elif single:
-                a, b, c = _ONE_WET[0, 0], _ONE_WET[0, 1], _ONE_WET[0, 2]
+                a, b, c = PARTS_ONE_WET[0, 0], PARTS_ONE_WET[0, 1], PARTS_ONE_WET[0, 2]
             else:
-                a, b, c = _ONE_DRY[p, 0], _ONE_DRY[p, 1], _ONE_DRY[p, 2]
+                a, b, c = PARTS_ONE_DRY[p, 0], PARTS_ONE_DRY[p, 1], PARTS_ONE_DRY[p, 2]
             cx = (corner[a, 0] + corner[b, 0] + corner[c, 0]) / 3.0
             cy = (corner[a, 1] + corner[b, 1] + corner[c, 1]) / 3.0
             cz = (corner[a, 2] + corner[b, 2] + corner[c, 2]) / 3.0
@@ -156,12 +157,12 @@ def head_resultant(xyz, s, depth, count, tris, weight, j, origin, s_lo, d_lo, sp
         bx, by, bz = x2 - x0, y2 - y0, z2 - z0
         nx, ny, nz = half * (ay * bz - az * by), half * (az * bx - ax * bz), half * (ax * by - ay * bx)
         f0, f1, f2, fc = head[c0], head[c1], head[c2], head[cc]
-        q = _CORNER * (f0 + f1 + f2) + _CENTROID * fc
+        q = CORNER_WEIGHT * (f0 + f1 + f2) + CENTROID_WEIGHT * fc
         # ∫ h (r − G) dS / A: corners at 1/12, the centroid (its mean) at 3/4
-        gc = _CENTROID * fc / 3.0
-        mx = _CORNER * (f0 * x0 + f1 * x1 + f2 * x2) + gc * (x0 + x1 + x2)
-        my = _CORNER * (f0 * y0 + f1 * y1 + f2 * y2) + gc * (y0 + y1 + y2)
-        mz = _CORNER * (f0 * z0 + f1 * z1 + f2 * z2) + gc * (z0 + z1 + z2)
+        gc = CENTROID_WEIGHT * fc / 3.0
+        mx = CORNER_WEIGHT * (f0 * x0 + f1 * x1 + f2 * x2) + gc * (x0 + x1 + x2)
+        my = CORNER_WEIGHT * (f0 * y0 + f1 * y1 + f2 * y2) + gc * (y0 + y1 + y2)
+        mz = CORNER_WEIGHT * (f0 * z0 + f1 * z1 + f2 * z2) + gc * (z0 + z1 + z2)
         out[0] -= q * nx
         out[1] -= q * ny
         out[2] -= q * nz
