@@ -5,6 +5,8 @@
         --output build/fmu/MyShip.fmu
     tethersim vessel-fmu --hull box --length 12 --beam 5 --draft 1.5 \\
         --member 4,0,-1.5,4,0,-4,0.3,1.0 --output build/fmu/Workboat.fmu
+    tethersim vessel-fmu --hull semisub --corners 3 --ring-radius 35 --panel-size 2.5 \\
+        --output build/fmu/Semisub.fmu
 
 The hull's hydrodynamic database is solved by capytaine at build time (cached in
 build/cache, keyed by the hull settings) and bundled with its parameter defaults (mass,
@@ -13,7 +15,11 @@ G, radii of gyration, A-frame) in the FMU's resources; the FMU's model identifie
 waterline amidships). Defaults of options not given (:func:`hull_spec`): the Wigley is
 the default support ship's; for the cylinder and the box, G at half draft (GM = BM > 0),
 the radii of gyration of the homogeneous solid from keel to deck, and the sheave at the
-stern (x = −radius or −length/2) on the centreline, 2 m above the deck. Each
+stern (x = −radius or −length/2) on the centreline, 2 m above the deck; the semisub has
+:func:`models.vessel.semisub.semisub`'s dimensions, G at 4/9 of the draft below the
+waterline, radii of gyration 0.63, 0.63 and 0.74 × the ring radius R (those of the
+test model: 8 m, 22, 22, 26 m for the default 18 m draft and R = 35 m), the sheave at
+x = −R, 2 m above the deck, and Morison drag on its columns and pontoons. Each
 ``--member x1,y1,z1,x2,y2,z2,D,Cd`` (repeatable) declares a slender member for Morison
 drag (:mod:`models.vessel.morison`: end points in m, body frame, diameter D in m, drag
 coefficient); they are stored with the parameter defaults, not in the database, so
@@ -22,14 +28,27 @@ changing them does not rerun capytaine.
 from __future__ import annotations
 
 import argparse
+import inspect
 import math
 from pathlib import Path
 
 from fmu_src.build import build, vessel_resources
+from models.vessel import semisub
 from models.vessel.hull_build import DEFAULT_SHIP, HullSpec
 
-_SHAPES = {"wigley": ("length", "beam", "draft", "freeboard"), "cylinder": ("radius", "draft", "freeboard"),
-           "box": ("length", "beam", "draft", "freeboard")}
+# hull → (option, the hull maker's keyword) of its shape options
+_SHAPES = {"wigley": (("length", "length"), ("beam", "beam"), ("draft", "draft"), ("freeboard", "freeboard")),
+           "cylinder": (("radius", "radius"), ("draft", "draft"), ("freeboard", "freeboard")),
+           "box": (("length", "length"), ("beam", "beam"), ("draft", "draft"), ("freeboard", "freeboard")),
+           "semisub": (("corners", "n_corners"), ("ring_radius", "ring_radius"), ("pontoon_width", "pontoon_width"),
+                       ("pontoon_height", "pontoon_height"), ("column_radius", "corner_column_radius"),
+                       ("mid_column_radius", "mid_column_radius"), ("draft", "draft"), ("freeboard", "freeboard"))}
+_OPTIONS = {"length": "hull length [m]", "beam": "hull beam [m]", "radius": "cylinder radius [m]",
+            "draft": "draft [m]", "freeboard": "freeboard [m]",
+            "corners": "semisub: corner columns (3: the thesis's triangular semi-submersible)",
+            "ring_radius": "semisub: ring centre to corner-column axes [m]", "pontoon_width": "semisub: pontoon width [m]",
+            "pontoon_height": "semisub: pontoon height [m]", "column_radius": "semisub: corner-column radius [m]",
+            "mid_column_radius": "semisub: mid-span column radius [m] (0: none)"}
 
 
 def _member_row(text: str) -> tuple[float, ...]:
@@ -51,8 +70,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     hull.add_argument("--hull", choices=sorted(_SHAPES), default="wigley", help="parametric hull (default wigley)")
     hull.add_argument("--mesh", type=Path, help="closed hull mesh file (STL, GDF, NEMOH, … in m, body frame); "
                                                 "needs --cog, --gyration and --aframe")
-    for name in ("length", "beam", "radius", "draft", "freeboard"):
-        parser.add_argument(f"--{name}", type=float, help=f"hull {name} [m]")
+    for name, text in _OPTIONS.items():
+        parser.add_argument(f"--{name.replace('_', '-')}", type=int if name == "corners" else float, help=text)
     parser.add_argument("--panel-size", type=float, default=2.0, help="largest panel edge [m] (default 2)")
     parser.add_argument("--mass", type=float, help="vessel mass [kg] (default: ρV, floating at the design waterline)")
     parser.add_argument("--cog", type=float, nargs=3, metavar=("X", "Y", "Z"), help="centre of gravity [m]")
@@ -69,6 +88,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--output", type=Path, required=True, help="FMU file to write")
 
 
+def _keyword_defaults(function) -> dict:
+    """The default values of ``function``'s keyword arguments."""
+    return {name: p.default for name, p in inspect.signature(function).parameters.items()
+            if p.default is not inspect.Parameter.empty}
+
+
 def hull_spec(args: argparse.Namespace) -> HullSpec:
     """The HullSpec the options describe (ValueError naming a missing/invalid option)."""
     common = dict(mass=args.mass, omega=(args.omega[0], args.omega[1], int(args.omega[2])),
@@ -79,17 +104,23 @@ def hull_spec(args: argparse.Namespace) -> HullSpec:
             raise ValueError(f"--mesh needs {', '.join(missing)}")
         return HullSpec("mesh", {"path": str(args.mesh)}, tuple(args.cog), tuple(args.gyration), tuple(args.aframe),
                         **common)
-    given = {n: getattr(args, n) for n in _SHAPES[args.hull] if getattr(args, n) is not None}
-    unused = [f"--{n}" for n in ("length", "beam", "radius", "draft", "freeboard")
-              if getattr(args, n) is not None and n not in _SHAPES[args.hull]]
+    given = {key: getattr(args, option) for option, key in _SHAPES[args.hull] if getattr(args, option) is not None}
+    mine = {option for option, _ in _SHAPES[args.hull]}
+    unused = [f"--{n.replace('_', '-')}" for n in _OPTIONS if getattr(args, n) is not None and n not in mine]
     if unused:
         raise ValueError(f"{', '.join(unused)} do not apply to --hull {args.hull}")
     if args.hull == "wigley":
         shape = {**DEFAULT_SHIP.shape, **given, "panel_size": args.panel_size}
         length, beam, draft = shape["length"], shape["beam"], shape["draft"]
         defaults = ((0.0, 0.0, 0.6), (0.35 * beam, 0.25 * length, 0.25 * length), (-length / 2, 0.0, 6.0))
+    elif args.hull == "semisub":
+        shape = {**given, "panel_size": args.panel_size}
+        full = {**_keyword_defaults(semisub.semisub), **shape}
+        ring = full["ring_radius"]
+        defaults = ((0.0, 0.0, -4.0 / 9.0 * full["draft"]), (0.63 * ring, 0.63 * ring, 0.74 * ring),
+                    (-ring, 0.0, full["freeboard"] + 2.0))
     else:
-        required = [n for n in _SHAPES[args.hull] if n != "freeboard" and n not in given]
+        required = [o for o, key in _SHAPES[args.hull] if o != "freeboard" and key not in given]
         if required:
             raise ValueError(f"--hull {args.hull} needs {', '.join('--' + n for n in required)}")
         shape = {**given, "panel_size": args.panel_size}

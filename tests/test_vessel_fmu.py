@@ -17,6 +17,8 @@ from conftest import built_fmu, run_in_fresh_host
 from fmu_driver import VESSEL_OUTPUTS
 from models.vessel import froude_krylov
 from models.vessel.hydrodb import HydroDatabase
+from models.vessel.hydrostatics import hydrostatics
+from models.vessel.semisub import members as semisub_members, semisub
 from models.vessel.vessel_model import VesselModel
 from models.vessel.vessel_params import DATABASE_FILE, hull_defaults
 
@@ -184,9 +186,31 @@ def test_vessel_fmu_command_builds_a_cylinder(tmp_path):
     assert float(start["cog.z"]) == -5.0 and float(start["aframe.x"]) == -5.0
 
 
+def test_vessel_fmu_command_builds_the_semisub(tmp_path):
+    """``tethersim vessel-fmu --hull semisub``: a valid FMU of the triangular
+    semi-submersible whose defaults float it (mass = ρV of its mesh), with G 8 m below
+    the waterline, the sheave at x = −35 m and its columns and pontoons as Morison members."""
+    from harness.cli import main
+    out = tmp_path / "Semisub.fmu"
+    assert main(["vessel-fmu", "--hull", "semisub", "--panel-size", "5", "--omega", "0.05", "1.5", "30",
+                 "--directions", "1", "--output", str(out)]) == 0
+    proc = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(out)], capture_output=True, text=True)
+    assert "No problems found" in proc.stdout, proc.stdout + proc.stderr
+    with zipfile.ZipFile(out) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+        members = json.loads(z.read("resources/vessel_defaults.json"))["members"]
+    start = {sv.get("name"): float(sv.find("Real").get("start")) for sv in root.find("ModelVariables")
+             if sv.find("Real") is not None and sv.find("Real").get("start") is not None}
+    volume = hydrostatics(semisub(panel_size=5.0)).volume
+    assert start["mass"] == pytest.approx(1025.0 * volume, rel=1e-9)
+    assert (start["cog.z"], start["aframe.x"], start["gyration.yaw"]) == pytest.approx((-8.0, -35.0, 25.9))
+    assert len(members) == len(semisub_members(panel_size=5.0)) > 0
+
+
 @pytest.mark.parametrize("argv, message", [(["--mesh", "hull.stl"], "--mesh needs --cog, --gyration, --aframe"),
                                            (["--hull", "cylinder", "--draft", "3"], "needs --radius"),
                                            (["--hull", "box", "--radius", "3"], "--radius do not apply"),
+                                           (["--hull", "wigley", "--ring-radius", "30"], "--ring-radius do not apply"),
                                            (["--hull", "box", "--length", "10", "--beam", "5", "--draft", "2",
                                              "--member", "1,0,-1,1,0,-1,0.3,1"], "member 1: has zero length")])
 def test_vessel_fmu_command_rejects_incomplete_hulls(tmp_path, capsys, argv, message):
