@@ -46,7 +46,8 @@ _SHAPES = {"wigley": (("length", "length"), ("beam", "beam"), ("draft", "draft")
 _OPTIONS = {"length": "hull length [m]", "beam": "hull beam [m]", "radius": "cylinder radius [m]",
             "draft": "draft [m]", "freeboard": "freeboard [m]",
             "corners": "semisub: corner columns (3: the thesis's triangular semi-submersible)",
-            "ring_radius": "semisub: ring centre to corner-column axes [m]", "pontoon_width": "semisub: pontoon width [m]",
+            "ring_radius": "semisub: ring centre to corner-column axes [m]",
+            "pontoon_width": "semisub: pontoon width [m]",
             "pontoon_height": "semisub: pontoon height [m]", "column_radius": "semisub: corner-column radius [m]",
             "mid_column_radius": "semisub: mid-span column radius [m] (0: none)"}
 

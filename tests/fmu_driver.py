@@ -224,7 +224,7 @@ def scenario_vessel(spec, host):
     close(other)
     np.savez(spec["out"], outputs=np.vstack([head, tail]), names=np.array(VESSEL_OUTPUTS))
     return {"models_file": sys.modules["models"].__file__, "unzip_dir": str(host.dir),
-            "compiled": sys.modules["models.vessel.froude_krylov"].compiled is not None,
+            "compiled": sys.modules["models.vessel.froude_krylov"].wetted_kernels is not None,
             "rollback_identical": bool(np.array_equal(tail, again)),
             "deserialised_identical": bool(np.array_equal(tail, from_blob)), "state_bytes": len(blob)}
 

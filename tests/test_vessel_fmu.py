@@ -116,7 +116,7 @@ def test_fresh_host_run_equals_the_model_and_state_continues_bit_for_bit(vessel_
     got = np.load(tmp_path / "o.npz")["outputs"]
     changes = dict(wave_kind=2, wave_height=2.0, wave_period=9.0, wave_heading=150.0, wave_seed=3)
     if not numba:
-        monkeypatch.setattr(froude_krylov, "compiled", None)
+        monkeypatch.setattr(froude_krylov, "wetted_kernels", None)
     expected = _reference(resources, changes, tensions)
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
     assert np.ptp(got[:, 4]) > 0.1          # heave moves in these waves

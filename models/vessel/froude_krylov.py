@@ -30,9 +30,9 @@ from .waves import WaveField
 from .wetted import WettedSurface
 
 try:
-    from . import wetted_kernels as compiled
+    from . import wetted_kernels
 except ImportError:        # no numba: the vectorised resultant, NumPy only
-    compiled = None
+    wetted_kernels = None
 
 
 def _check_time(t: float) -> None:
@@ -52,7 +52,8 @@ class NonlinearFroudeKrylov:
         mesh.check_closed()
         self.surface = WettedSurface(mesh, cog)
         self.rho, self.g = rho, g
-        self.kernels = globals()["compiled"].CompiledResultant(self.surface) if compiled and globals()["compiled"] else None
+        use = compiled and wetted_kernels is not None
+        self.kernels = wetted_kernels.CompiledResultant(self.surface) if use else None
 
     def force(self, pose, t: float, waves: WaveField) -> np.ndarray:
         """(6,) force and moment about G, earth axes, for ``pose`` at time ``t`` (s)."""
