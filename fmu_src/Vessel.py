@@ -76,6 +76,10 @@ class Vessel(Fmi2Slave):
             self.model = VesselModel(self.database, VesselParameters(**self.values), tension, self.members)
         except ModelInputError as err:
             self.fail(err.name, err.problem)
+        if self.model.nonlinear is not None:
+            how = ("compiled kernels (numba)" if self.model.nonlinear.kernels is not None
+                   else "NumPy only (numba is not importable in this host: about half the speed)")
+            self.log(f"{self.instance_name}: non-linear Froude-Krylov by {how}")
         return True
 
     def do_step(self, current_time: float, step_size: float) -> bool:

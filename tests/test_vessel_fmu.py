@@ -101,8 +101,8 @@ def test_fresh_host_run_equals_the_model_and_state_continues_bit_for_bit(vessel_
                                                                           monkeypatch, numba):
     """JONSWAP Hs 2 m, Tp 9 s, 150° (non-linear FK), tension 200 kN ± 50 kN: the FMU's
     bundled model gives the in-process model's outputs (to 1e-12), with its compiled
-    kernels and, on a host without numba, with the NumPy resultant; rollback and a
-    serialised state restored in a new instance continue bit for bit."""
+    kernels and, on a host without numba, with the NumPy resultant (its log says which);
+    rollback and a serialised state restored in a new instance continue bit for bit."""
     t = DT * np.arange(300)
     tensions = 2e5 + 5e4 * np.sin(2 * np.pi * t / 7.0)
     np.save(tmp_path / "tensions.npy", tensions)
@@ -112,6 +112,7 @@ def test_fresh_host_run_equals_the_model_and_state_continues_bit_for_bit(vessel_
                                                       hide_numba=not numba), tmp_path)
     assert result["models_file"].startswith(result["unzip_dir"])
     assert result["compiled"] == numba, output
+    assert ("by compiled kernels (numba)" if numba else "by NumPy only (numba is not importable") in output
     assert result["rollback_identical"] and result["deserialised_identical"], output
     got = np.load(tmp_path / "o.npz")["outputs"]
     changes = dict(wave_kind=2, wave_height=2.0, wave_period=9.0, wave_heading=150.0, wave_seed=3)

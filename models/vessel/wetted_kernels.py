@@ -31,7 +31,8 @@ from .wetted import CENTROID_WEIGHT, CORNER_WEIGHT, PARTS_ONE_DRY, PARTS_ONE_WET
 @njit
 def _series(table, node, x):
     """Σ_m table[node, m] x^m as two Horner chains in x² (even and odd terms), which a
-    CPU runs side by side: 1.5–2.7× faster than one chain (real or complex x)."""
+    CPU runs side by side: 1.2× faster than one chain for complex x (measured, 14 terms),
+    on a par for real x."""
     c = table[node]
     last = c.shape[0] - 1
     top_even, top_odd = last // 2, (last - 1) // 2          # c[2·top_even], c[2·top_odd + 1]
