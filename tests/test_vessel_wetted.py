@@ -69,7 +69,8 @@ def test_compiled_resultant_equals_the_vectorised_one():
     """The numba kernels give the NumPy resultant's force to 1e-13 of its largest component
     (measured 7e-15), at 60 poses of the default ship in JONSWAP Hs 4 m from 150°, from
     deeply sunk (heave −2.5 m, deck edge near the water) to half lifted out (+2.5 m),
-    heeled and trimmed up to 0.1 rad: fully wetted, cut and dry triangles in every mix."""
+    heeled and trimmed up to 0.1 rad: fully wetted, cut and dry triangles in every mix;
+    lifted clear of the water both give exactly zero."""
     mesh = hulls.wigley(**DEFAULT_SHIP.shape)
     fast = NonlinearFroudeKrylov(mesh, DEFAULT_SHIP.cog, RHO, G)
     slow = NonlinearFroudeKrylov(mesh, DEFAULT_SHIP.cog, RHO, G, compiled=False)
@@ -82,3 +83,6 @@ def test_compiled_resultant_equals_the_vectorised_one():
         worst = max(worst, np.abs(a - b).max() / np.abs(b).max())
     print(f"largest difference / largest component: {worst:.1e}")
     assert worst < 1e-13
+    lifted = np.array([0.0, 0.0, 12.0, 0.0, 0.0, 0.0])            # keel 7.1 m above the mean water level
+    assert np.array_equal(fast.force(lifted, 0.0, waves), np.zeros(6))
+    assert np.array_equal(slow.force(lifted, 0.0, waves), np.zeros(6))
