@@ -46,14 +46,14 @@ def cross3(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def node_weights(corners: np.ndarray) -> np.ndarray:
     """(6, j, 4) quadrature weights of the three corners and the centroid of triangles
-    ``corners`` (3, j, 3: component, triangle, corner; positions about the moment
+    ``corners`` (3, 3, j: corner, component, triangle; positions about the moment
     centre, n by the right-hand rule on the corners' order): Σ value × weight over a
     triangle's four nodes is (∫ f n dS, ∫ f r × n dS) by the rule of the module doc."""
-    r0, r1, r2 = corners[:, :, 0], corners[:, :, 1], corners[:, :, 2]
-    area = 0.5 * cross3(r1 - r0, r2 - r0)
-    nodes = np.concatenate([corners, corners.mean(axis=2, keepdims=True)], axis=2)
-    scaled = area[:, :, None] * _SCALE
-    return np.concatenate([scaled, cross3(nodes, scaled)])
+    r0, r1, r2 = corners
+    area = 0.5 * cross3(r1 - r0, r2 - r0)                                       # (3, j)
+    arms = [cross3(r, area) for r in (r0, r1, r2)]                              # r_k × A n
+    arms.append((arms[0] + arms[1] + arms[2]) / 3.0)                           # the centroid's
+    return np.concatenate([area[:, :, None] * _SCALE, np.stack(arms, axis=2) * _SCALE])
 
 
 class WettedSurface:
@@ -70,8 +70,8 @@ class WettedSurface:
         self._columns = tuple(np.ascontiguousarray(self.triangles[:, k]) for k in range(3))
         # each triangle's vertices starting from its first, second and third corner
         self._rotations = np.stack([self.triangles, self.triangles[:, [1, 2, 0]], self.triangles[:, [2, 0, 1]]])
-        corners = self.points[:, self.triangles]                                 # (3, k, 3)
-        self._centroids = corners.mean(axis=2)                                     # (3, k)
+        corners = self.points[:, self.triangles].transpose(2, 0, 1)               # (3 corners, 3, k)
+        self._centroids = corners.mean(axis=0)                                     # (3, k)
         weights = node_weights(corners)                                            # (6, k, 4)
         self._corner_weights = np.ascontiguousarray(weights[:, :, :3].transpose(1, 2, 0))  # (k, 3, 6)
         self._centroid_weights = np.ascontiguousarray(weights[:, :, 3].T)          # (k, 6)
@@ -99,10 +99,9 @@ class WettedSurface:
         every = w0 & w1 & w2
         full, partial = np.flatnonzero(every), np.flatnonzero((w0 | w1 | w2) & ~every)
         corners, nodes, whole, cuts = self._cut(partial, w0, w1, w2, height)
-        r0, r1, r2 = corners
         n, c, j = len(height), cuts.shape[1], nodes.shape[1]
         wet_vertices = np.flatnonzero(wet)
-        centres = rot @ np.concatenate([self._centroids.take(full, axis=1), (r0 + r1 + r2) / 3.0], axis=1) + origin
+        centres = rot @ np.concatenate([self._centroids.take(full, axis=1), corners.mean(axis=0)], axis=1) + origin
         values = field(*np.concatenate([earth.take(wet_vertices, axis=1), centres, rot @ cuts + origin], axis=1),
                        np.concatenate([height.take(wet_vertices), clearance(*centres), np.zeros(c)]))
         rows = values.reshape(len(values), int(np.prod(values.shape[1:]))).T      # (m, points)
@@ -115,16 +114,12 @@ class WettedSurface:
         own = node_values[:, :n].take(self.triangles.take(partial, axis=0), axis=1)      # (m, p, 3)
         body = (node_values[:, :n] @ self._vertex_weights + rows[:, v:v + f] @ self._centroid_weights.take(full, axis=0)
                 - own.reshape(len(rows), -1) @ self._corner_weights.take(partial, axis=0).reshape(-1, 6))
-        # plus the cut ones' wet parts (rule of the module doc on each sub-triangle)
-        at = node_values.take(nodes, axis=1)                                      # (m, 3, j)
-        centre = rows[:, v + f:v + f + j]
-        area = 0.5 * cross3(r1 - r0, r2 - r0)                                      # (3, j)
-        area[:, whole:] *= 0.5
-        arm = np.einsum("xkj,mkj->xmj", corners.transpose(1, 0, 2), at) * CORNER_WEIGHT \
-            + ((r0 + r1 + r2) * (CENTROID_WEIGHT / 3.0))[:, None] * centre               # ∫ f r dS / A: (3, m, j)
-        force = (body[:, :3] + ((at[:, 0] + at[:, 1] + at[:, 2]) * CORNER_WEIGHT + centre * CENTROID_WEIGHT) @ area.T).T
-        moment = body[:, 3:].T + np.stack([arm[1] @ area[2] - arm[2] @ area[1], arm[2] @ area[0] - arm[0] @ area[2],
-                                           arm[0] @ area[1] - arm[1] @ area[0]])
+        # plus the cut ones' wet parts, split quadrilaterals at weight ½
+        weights = node_weights(corners)
+        weights[:, whole:] *= 0.5
+        split_values = np.concatenate([node_values.take(nodes.T, axis=1), rows[:, v + f:v + f + j, None]], axis=2)
+        body += split_values.reshape(len(rows), -1) @ weights.reshape(6, -1).T
+        force, moment = body[:, :3].T, body[:, 3:].T
         out = -np.concatenate([rot @ force, rot @ moment])
         return out.reshape((6,) + values.shape[1:])
 
