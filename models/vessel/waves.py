@@ -63,10 +63,11 @@ class Lattice(NamedTuple):
 
 
 class RowTable(NamedTuple):
-    """Single-depth Taylor table of ζ (:meth:`WaveField.surface_table`): ``table`` (M + 1,
-    nodes) real, node b at s = lo + reach + b·spacing (m)."""
+    """Single-depth Taylor table (:meth:`WaveField.real_series`) for s in [lo, hi] (m):
+    ``table`` (M + 1, nodes) real, node b at s = lo + reach + b·spacing (m)."""
     table: np.ndarray
     lo: float
+    hi: float
     spacing: float
     reach: float
 
@@ -101,7 +102,7 @@ class WaveField:
         self._row_taylor = np.stack([taylor * i_powers.real, -taylor * i_powers.imag], axis=1).reshape(-1, orders.size)
         self._cos, self._sin = np.cos(self.direction), np.sin(self.direction)
         self._phasor_time, self._phasor_values = math.nan, np.zeros(0, complex)
-        self._row_key, self._row_table = (math.nan, 0.0, 0.0), np.zeros((0, 0))
+        self._surface_time, self._surface = math.nan, RowTable(np.zeros((0, 0)), 0.0, 0.0, 0.0, 0.0)
         self._steps: dict[float, np.ndarray] = {}
 
     @classmethod
@@ -180,7 +181,7 @@ class WaveField:
         flat = s.ravel()
         if not np.ndim(depth):
             lo, hi = flat.min(), flat.max()
-            return self._row_sum(flat, lo, self._row(lo, hi, float(depth), coefficients)).reshape(s.shape)
+            return self._row_sum(flat, self._row(lo, hi, float(depth), coefficients)).reshape(s.shape)
         d = np.ravel(depth)
         lattice = self.lattice(flat.min(), flat.max(), d.min(), d.max(), coefficients)
         spacing, reach = lattice.spacing, lattice.reach
@@ -218,10 +219,10 @@ class WaveField:
     def surface_table(self, lo: float, hi: float, t: float) -> RowTable:
         """The single-depth Taylor table of ζ at time t (s) for s in [lo, hi] (m)
         (:meth:`real_series`); kept for later calls at the same t within its span."""
-        time, first, last = self._row_key
-        if not (t == time and first <= lo and hi <= last):
-            self._row_key, self._row_table = (t, lo, hi), self._row(lo, hi, 0.0, self.phasors(t))
-        return RowTable(self._row_table, self._row_key[1], 2 * self._row_reach, self._row_reach)
+        row = self._surface
+        if not (t == self._surface_time and row.lo <= lo and hi <= row.hi):
+            self._surface_time, self._surface = t, self._row(lo, hi, 0.0, self.phasors(t))
+        return self._surface
 
     def _along(self, start: float, spacing: float, columns: int, coefficients: np.ndarray) -> np.ndarray:
         """(columns rounded up to a multiple of ``_NODE_BATCH``, n) c_j e^{ik_j s_b} at the
@@ -233,22 +234,22 @@ class WaveField:
             steps = self._steps[spacing] = np.exp(1j * np.multiply.outer(spacing * np.arange(padded), self.k))
         return (coefficients * np.exp(1j * start * self.k)) * steps[:padded]
 
-    def _row(self, lo: float, hi: float, depth: float, coefficients: np.ndarray) -> np.ndarray:
-        """(M + 1, nodes) real Taylor table Re F⁽ᵐ⁾ i^m/m! of one row of nodes at ``depth``
-        (m) covering s in [lo, hi] (m), the first node at lo + r (:meth:`real_series`)."""
+    def _row(self, lo: float, hi: float, depth: float, coefficients: np.ndarray) -> RowTable:
+        """The real Taylor table Re F⁽ᵐ⁾ i^m/m! of one row of nodes at ``depth`` (m)
+        covering s in [lo, hi] (m) (:meth:`real_series`)."""
         spacing = 2 * self._row_reach
         along = self._along(lo + self._row_reach, spacing, max(1, math.ceil((hi - lo) / spacing)),
                             coefficients * np.exp(self.k * depth))
         real = along.view(float).reshape(-1, _NODE_BATCH, 2 * self.k.size)    # (Re, Im) interleaved
-        return np.ascontiguousarray((real @ self._row_taylor).reshape(len(along), -1).T)
+        table = np.ascontiguousarray((real @ self._row_taylor).reshape(len(along), -1).T)
+        return RowTable(table, lo, hi, spacing, self._row_reach)
 
-    def _row_sum(self, flat: np.ndarray, lo: float, table: np.ndarray) -> np.ndarray:
-        """The single-depth series at ``flat`` (m) from a :meth:`_row` table of first node lo + r."""
-        spacing = 2 * self._row_reach
-        offset = (flat - lo) / spacing
-        node = np.minimum(offset.astype(np.intp), table.shape[1] - 1)
-        delta = spacing * (offset - node) - self._row_reach
-        table = np.take(table, node, axis=1)                 # (M + 1, points); faster than table[:, node]
+    def _row_sum(self, flat: np.ndarray, row: RowTable) -> np.ndarray:
+        """The single-depth series at ``flat`` (m) from a :meth:`_row` table."""
+        offset = (flat - row.lo) / row.spacing
+        node = np.minimum(offset.astype(np.intp), row.table.shape[1] - 1)
+        delta = row.spacing * (offset - node) - row.reach
+        table = np.take(row.table, node, axis=1)             # (M + 1, points); faster than table[:, node]
         total = table[-1].copy()
         for m in range(_ROW_ORDER - 1, -1, -1):
             total *= delta
@@ -268,8 +269,7 @@ class WaveField:
         if s.size < _TAYLOR_POINTS or not self.k.size:
             return self._series(s, 0.0, t)
         flat = s.ravel()
-        row = self.surface_table(flat.min(), flat.max(), t)
-        return self._row_sum(flat, row.lo, row.table).reshape(s.shape)
+        return self._row_sum(flat, self.surface_table(flat.min(), flat.max(), t)).reshape(s.shape)
 
     def elevation(self, x, y, t: float) -> np.ndarray:
         """ζ (m) at earth-frame points (x, y) (any equal shapes) at time t (s)."""
