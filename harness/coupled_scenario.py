@@ -53,7 +53,7 @@ from harness.scenario import (PARAMETERS, RUN, ScenarioBase, ScenarioError, Sett
 from models.errors import ParameterError
 from models.parameter_fields import with_structured_names
 from models.tether_params import TetherCageParameters
-from models.vessel.vessel_params import VesselParameters
+from models.vessel.vessel_params import HULL_FIELDS, VesselParameters
 
 VESSEL = "vessel."
 
@@ -79,16 +79,12 @@ COUPLED_NOTE = (
     "communication step, 1 h.")
 
 _MASTERS = ("jacobi", "gauss_seidel", "iterative")
-HULL_SPECIFIC = ("mass", "cog.", "gyration.", "aframe.")
-"""Vessel parameters whose FMU default is its hull's (models.vessel.hull_build)."""
-
-
 def _vessel_settings() -> dict[str, Setting]:
     """Vessel.fmu's parameters, prefixed, unset by default (the FMU's own defaults)."""
     settings = {}
     for f in fields(VesselParameters):
         meta = f.metadata
-        unset = ("the Vessel FMU's hull's" if meta["name"].startswith(HULL_SPECIFIC) else
+        unset = ("the Vessel FMU's hull's" if f.name in HULL_FIELDS else
                  f"the Vessel FMU's default, {_toml_value(f.default)}")
         settings[VESSEL + meta["name"]] = Setting(str(f.type), None, meta["unit"], meta["description"],
                                                   unset=unset)

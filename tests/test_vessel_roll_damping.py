@@ -7,7 +7,7 @@ import numpy as np
 
 from models.vessel.hull_build import DEFAULT_SHIP, database, parameter_defaults
 from models.vessel.vessel_model import VesselModel
-from models.vessel.vessel_params import VesselParameters
+from models.vessel.vessel_params import HULL_FIELDS, VesselParameters
 
 CACHE = Path(__file__).resolve().parent.parent / "build" / "cache"
 
@@ -30,7 +30,9 @@ def test_default_ship_roll_decay_has_five_percent_damping_above_radiation():
     no viscous roll damping: the damping ratios differ by 0.05 within 0.005 (the
     radiation damping and the frequency dependence of A44 make up the rest)."""
     db = database(DEFAULT_SHIP, CACHE)
-    defaults = replace(VesselParameters(), **parameter_defaults(DEFAULT_SHIP, db))
+    hull = parameter_defaults(DEFAULT_SHIP, db)
+    assert set(hull) == set(HULL_FIELDS)          # what coupled scenarios print as "the hull's"
+    defaults = replace(VesselParameters(), **hull)
     damped, radiation_only = _decay_ratio(db, defaults), _decay_ratio(db, replace(defaults, roll_linear=0.0))
     print(f"roll damping ratio: defaults {damped:.4f}, radiation only {radiation_only:.4f} "
           f"(b1 = {defaults.roll_linear:.3e} N.m.s/rad)")

@@ -89,6 +89,12 @@ class VesselParameters:
                                                 f"got {self.wave_height!r}")
 
 
+HULL_FIELDS = ("mass", "cog_x", "cog_y", "cog_z", "gyration_roll", "gyration_pitch", "gyration_yaw",
+               "aframe_x", "aframe_y", "aframe_z", "roll_linear")
+"""VesselParameters fields whose FMU default is its hull's (written at build time by
+models.vessel.hull_build.parameter_defaults)."""
+
+
 def hull_members(folder) -> tuple[Member, ...]:
     """The hull's slender members (:mod:`models.vessel.morison`) stored in
     ``folder/DEFAULTS_FILE``; none if it declares none."""
