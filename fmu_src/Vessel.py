@@ -77,9 +77,7 @@ class Vessel(Fmi2Slave):
         except ModelInputError as err:
             self.fail(err.name, err.problem)
         if self.model.nonlinear is not None:
-            how = ("compiled kernels (numba)" if self.model.nonlinear.kernels is not None
-                   else "NumPy only (numba is not importable in this host: about half the speed)")
-            self.log(f"{self.instance_name}: non-linear Froude-Krylov by {how}")
+            self.log(f"{self.instance_name}: non-linear Froude-Krylov by {self.model.nonlinear.method}")
         return True
 
     def do_step(self, current_time: float, step_size: float) -> bool:

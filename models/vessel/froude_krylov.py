@@ -55,6 +55,13 @@ class NonlinearFroudeKrylov:
         use = compiled and wetted_kernels is not None
         self.kernels = wetted_kernels.CompiledResultant(self.surface) if use else None
 
+    @property
+    def method(self) -> str:
+        """Which resultant runs, for a log line."""
+        if self.kernels is not None:
+            return "compiled kernels (numba)"
+        return "NumPy only (numba is not importable in this host: about half the speed)"
+
     def force(self, pose, t: float, waves: WaveField) -> np.ndarray:
         """(6,) force and moment about G, earth axes, for ``pose`` at time ``t`` (s)."""
         _check_time(t)
