@@ -52,13 +52,12 @@ from typing import Mapping
 
 import numpy as np
 from fmpy import read_model_description
-from fmpy.fmi1 import FMICallException
 
 from harness import coupling
 from harness import plots as plot
 from harness.analysis import welch_spectrum
 from harness.coupled_scenario import VESSEL, CoupledScenario, load_coupled_scenario
-from harness.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, FmuError
+from harness.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU
 from harness.results import atomic_folder, write_json, write_timeseries
 from harness.scenario import ScenarioError
 
@@ -192,11 +191,8 @@ def run_coupled(scenario: CoupledScenario | str | Path | None = None,
     units = _check_fmus(scenario, vessel_fmu, tether_fmu)
     master = coupling.MASTERS[scenario.master]
     began = clock.perf_counter()
-    try:
-        run = master(vessel_fmu, tether_fmu, scenario.duration, scenario.step, scenario.vessel_parameters,
-                     scenario.tether_parameters, **scenario.master_options, progress=progress)
-    except FMICallException as err:
-        raise FmuError(str(err), []) from None
+    run = master(vessel_fmu, tether_fmu, scenario.duration, scenario.step, scenario.vessel_parameters,
+                 scenario.tether_parameters, **scenario.master_options, progress=progress)
     simulation_wall_time = clock.perf_counter() - began
     signals = time_series(run)
     fmus = {"vessel": vessel_fmu, "tether": tether_fmu}

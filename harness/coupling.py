@@ -144,14 +144,16 @@ from __future__ import annotations
 
 import shutil
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from harness.fmu_runner import forget_resources, progress_bar, set_by_name
+from harness.fmu_runner import FmuError, FmuLog, forget_resources, progress_bar, release, set_by_name
 
 SHEAVE = ("aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration")
 TETHER_IN = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
@@ -172,13 +174,15 @@ class Slave:
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+        self.log = FmuLog()
+        self.failed = False                 # an FMI call of the run failed
 
     def vr(self, names) -> list[int]:
         return [self.vars[n].valueReference for n in names]
 
     def start(self, params: dict, t0: float = 0.0) -> None:
         """instantiate, setupExperiment, enterInitializationMode, set ``params``."""
-        self.fmu.instantiate()
+        self.fmu.instantiate(callbacks=self.log.callbacks, loggingOn=True)
         self.fmu.setupExperiment(startTime=t0)
         self.fmu.enterInitializationMode()
         self.set(params)
@@ -187,9 +191,10 @@ class Slave:
         set_by_name(self.fmu, self.vars, values)
 
     def close(self) -> None:
+        """Terminate and free the instance (unless a call failed: harness.fmu_runner.release);
+        remove the extraction folder if it is ours."""
         try:
-            self.fmu.terminate()
-            self.fmu.freeInstance()
+            release(self.fmu, self.failed, terminate=True)
         finally:
             forget_resources(self.dir)
             if self._owns_dir:
@@ -271,17 +276,32 @@ def _energies(run: CoupledRun) -> None:
     run.energy_throughput = float(np.sum(throughput))
 
 
-def _setup(vessel_fmu, tether_fmu, vessel_params, tether_params):
-    tether = Slave(tether_fmu, "tether")
-    tether.start({**(tether_params or {}), "ship.use_acceleration_input": True})
-    tether.set(dict(zip(TETHER_IN, (0.0, 0.0, 0.0))))
-    tether.fmu.exitInitializationMode()
-    t_vr = tether.vr([TENSION_OUT, "cage.heave"])
-    static = float(tether.fmu.getReal(t_vr[:1])[0])
-    vessel = Slave(vessel_fmu, "vessel")
-    vessel.start({**(vessel_params or {}), TENSION_IN: static})
-    vessel.fmu.exitInitializationMode()
-    return vessel, tether, static
+@contextmanager
+def _session(vessel_fmu, tether_fmu, vessel_params, tether_params):
+    """(vessel, tether, static top tension) for one master run: the tether initialised
+    first (with its sheave at rest), the vessel in equilibrium under its static tension;
+    both closed at the end. A failed FMI call raises FmuError with the FMUs' own error
+    messages (harness.fmu_runner.FmuError)."""
+    slaves = []
+    try:
+        tether = Slave(tether_fmu, "tether")
+        slaves.append(tether)
+        tether.start({**(tether_params or {}), "ship.use_acceleration_input": True})
+        tether.set(dict(zip(TETHER_IN, (0.0, 0.0, 0.0))))
+        tether.fmu.exitInitializationMode()
+        static = float(tether.fmu.getReal(tether.vr([TENSION_OUT]))[0])
+        vessel = Slave(vessel_fmu, "vessel")
+        slaves.append(vessel)
+        vessel.start({**(vessel_params or {}), TENSION_IN: static})
+        vessel.fmu.exitInitializationMode()
+        yield vessel, tether, static
+    except FMICallException as err:
+        for slave in slaves:
+            slave.failed = True
+        raise FmuError(str(err), [text for slave in slaves for text in slave.log.errors()]) from None
+    finally:
+        for slave in reversed(slaves):
+            slave.close()
 
 
 def _other_outputs(vessel) -> list[str]:
@@ -319,9 +339,8 @@ def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_par
         raise ValueError(f"tether_input must be 'end' or 'path', got {tether_input!r}")
     n = int(round(duration / dt))
     started = time.perf_counter()
-    vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
     name = master if master == "jacobi" else f"gauss_seidel_{tether_input}"
-    try:
+    with _session(vessel_fmu, tether_fmu, vessel_params, tether_params) as (vessel, tether, static):
         (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other = _recording(vessel, tether, n)
         names = _other_outputs(vessel)
         loop_start = time.perf_counter()
@@ -351,9 +370,6 @@ def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_par
                 other[k + 1] = vget(x_out)
                 bar.update()
         timing = _timing(started, loop_start)
-    finally:
-        vessel.close()
-        tether.close()
     run = CoupledRun(name, dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static,
                      vessel_outputs=dict(zip(names, other.T)), **timing)
     _energies(run)
@@ -389,9 +405,8 @@ def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_par
     accepted and counted in ``steps_not_converged``."""
     n = int(round(duration / dt))
     started = time.perf_counter()
-    vessel, tether, static = _setup(vessel_fmu, tether_fmu, vessel_params, tether_params)
-    tol = 1e-6 * abs(static) if tolerance is None else float(tolerance)
-    try:
+    with _session(vessel_fmu, tether_fmu, vessel_params, tether_params) as (vessel, tether, static):
+        tol = 1e-6 * abs(static) if tolerance is None else float(tolerance)
         (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other = _recording(vessel, tether, n)
         names = _other_outputs(vessel)
         iterations, residual = np.zeros(n, dtype=int), np.empty(n)
@@ -433,9 +448,6 @@ def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_par
                 other[k + 1] = vf.getReal(x_out)   # the vessel as the accepted (last) trial left it
                 bar.update()
         timing = _timing(started, loop_start)
-    finally:
-        vessel.close()
-        tether.close()
     run = CoupledRun("iterative", dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static,
                      iterations=iterations, residual=residual, tolerance=tol, vessel_outputs=dict(zip(names, other.T)),
                      **timing)

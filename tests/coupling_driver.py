@@ -3,6 +3,7 @@
 writes arrays to ``spec["out"]`` (.npz).
 
 Scenarios: ``harness`` (harness.coupling masters, each of ``spec["masters"]``),
+``failure`` (each master with ``spec``'s parameters, expected to fail: its FmuError),
 ``libcosim`` (build/fmu/OspSystemStructure.xml in libcosimpy), ``fmpy_ssp`` (fmpy on
 the .ssp). Only ``harness.coupling`` of the project is imported (it imports fmpy only),
 so the FMUs run their bundled ``models``.
@@ -95,6 +96,21 @@ def scenario_fmpy_ssp(spec):
         result["simulate_ssp_final"] = {name: float(rows[name][-1]) for name in rows.dtype.names}
     except Exception as err:
         result["simulate_ssp"] = f"{type(err).__name__}: {err}"[:300]
+    return result
+
+
+def scenario_failure(spec):
+    """Each master of ``spec["masters"]`` with parameters an FMU rejects: the FmuError's
+    message, per master (and that the host went on to the next)."""
+    from harness.fmu_runner import FmuError
+    result = {}
+    for master in spec["masters"]:
+        try:
+            coupling.MASTERS[master](spec["vessel"], spec["tether"], 1.0, spec["dt"], spec.get("vessel_params"),
+                                     spec.get("tether_params"))
+            result[master] = "no error"
+        except FmuError as err:
+            result[master] = str(err)
     return result
 
 

@@ -143,6 +143,19 @@ def test_calm_water_starts_and_stays_in_equilibrium(fmus, tmp_path_factory):
         assert runs[f"{key}.tension_input"][0] == s["static_tension"] == tension[0]
 
 
+def test_a_rejected_parameter_fails_the_coupled_run_with_the_fmus_message(fmus, tmp_path_factory):
+    """A vessel parameter the Vessel FMU rejects (mass ≤ 0) or a tether one TetherCage
+    rejects: every master raises FmuError carrying the FMU's own message naming it, and
+    the host process ends cleanly."""
+    work = tmp_path_factory.mktemp("failure")
+    for params, name in (({"vessel_params": {"mass": -1.0}}, "mass"),
+                         ({"tether_params": {"tether.length": -5.0}}, "tether.length")):
+        spec = {**fmus, "dt": 0.05, "masters": ["jacobi", "gauss_seidel", "iterative"], **params}
+        result, output = run_in_fresh_host("failure", spec, work, driver=DRIVER)
+        for master, message in result.items():
+            assert name in message and "failed with status" not in message, (master, message, output[-2000:])
+
+
 def test_fmpy_ssp_support_is_reported(fmus, tmp_path_factory):
     """Reports only: fmpy.simulate_fmu does not take an .ssp; fmpy.ssp.simulation.simulate_ssp
     runs the system but ignores the SSD's ParameterBindings and starts every input at 0
