@@ -58,13 +58,13 @@ from harness import plots as plot
 from harness.analysis import welch_spectrum
 from harness.coupled_scenario import VESSEL, CoupledScenario, load_coupled_scenario
 from harness.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU
+from harness.report import segment_duration
 from harness.results import atomic_folder, write_json, write_timeseries
 from harness.scenario import ScenarioError
 
 MOTIONS = tuple(f"motion.{dof}" for dof in ("surge", "sway", "heave", "roll", "pitch", "yaw"))
 SIGNALS = (*coupling.SHEAVE, coupling.TENSION_OUT, "cage.heave", *MOTIONS, "wave.elevation")
 """The columns of ``timeseries.csv`` after time, in this order."""
-SPECTRUM_SEGMENT = 100.0  # s, Welch segment (0.01 Hz); a quarter of shorter runs
 
 
 @dataclass(frozen=True, eq=False)
@@ -135,7 +135,7 @@ def figures(run: coupling.CoupledRun, signals: Mapping[str, np.ndarray], folder:
     duration = float(run.time[-1] - run.time[0])
     paths = [plot.coupled_motions(run.time, signals, folder / "motions.png"),
              plot.coupled_tension(run.time, signals, folder / "tension.png")]
-    segment = min(SPECTRUM_SEGMENT, duration / 4)
+    segment = segment_duration(duration)
     if segment >= 8 * run.dt:
         spectra = {name: welch_spectrum(signals[name], run.dt, segment_duration=segment)
                    for name in ("aframe.heave", "tension.top")}

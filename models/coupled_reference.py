@@ -23,8 +23,8 @@ One step ``t_k → t_k + h``, unknown ``T̄`` (N), the mean tether tension over 
    models' states at ``t_k`` (restored bit for bit with their ``get_state``/``set_state``).
 
 The converged step is an implicit trapezoidal treatment of the interface force: A-stable
-and second order in ``h`` for the coupling; each model keeps its own integrator (RK4 for
-the vessel, HHT-α for the tether). The consistent start is the same as the masters':
+and second order in ``h`` for the coupling; each model keeps its own integrator (the
+exponential ETD2RK step for the vessel, HHT-α for the tether). The consistent start is the same as the masters':
 the tether hangs in static equilibrium from the sheave and its static top tension is
 the vessel's initial-equilibrium tension.
 

@@ -93,7 +93,7 @@ from .equilibrium import static_equilibrium
 from .froude_krylov import LinearFroudeKrylov, NonlinearFroudeKrylov
 from .hydrodb import HydroDatabase
 from .hydrostatics import hydrostatics
-from .kinematics import rotate, rotation_matrix
+from .kinematics import rotate
 from .morison import MorisonDrag
 from .radiation import retardation_function
 from .radiation_ss import fit_state_space
@@ -195,8 +195,7 @@ class VesselModel:
         self._system = self._linear_system(*lin.radiation_state_space())
         self._accelerations = np.ascontiguousarray(self._system[6:12])    # rows of ẍ in S
         self._propagators: dict[float, tuple[np.ndarray, ...]] = {}
-        self._arm = np.array([params.aframe_x, params.aframe_y, params.aframe_z]) - self.cog
-        self._arm_xyz = tuple(self._arm.tolist())
+        self._arm = tuple((np.array([params.aframe_x, params.aframe_y, params.aframe_z]) - self.cog).tolist())
         self.morison = (MorisonDrag(members, self.cog, db.rho, params.nonlinear)
                         if members and params.morison_enabled else None)
         self.nonlinear = NonlinearFroudeKrylov(db.hull(), self.cog, db.rho, db.g) if params.nonlinear else None
@@ -208,8 +207,8 @@ class VesselModel:
         except ValueError as err:
             raise ParameterError("mass", f"the vessel cannot float: {err}") from None
         self.equilibrium = rest_pose
-        self.aframe_mean = self._aframe_position(rest_pose)
-        self._aframe_rest = float(self.cog[2] - self.aframe_mean[2])     # aframe.heave = this + z_G + (R·r_A)_z
+        # aframe.heave = this + z + (R·r_A)_z: the sheave's height from its equilibrium
+        self._aframe_rest = -(float(rest_pose[2]) + self._sheave_arm(rest_pose)[2])
         pose = rest_pose + np.array([0, 0, params.initial_heave, params.initial_roll, params.initial_pitch, 0])
         self.time = 0.0
         self.state = np.concatenate([pose, np.zeros(len(self._system) - 6)])
@@ -233,7 +232,7 @@ class VesselModel:
     def _sheave_arm(self, pose: np.ndarray) -> tuple[float, float, float]:
         """R·r_A (m, earth axes): the sheave from G at ``pose``."""
         roll, pitch, yaw = pose[3:6].tolist()
-        return rotate(roll, pitch, yaw, self._arm_xyz)
+        return rotate(roll, pitch, yaw, self._arm)
 
     def tether_force(self, pose: np.ndarray, tension: float) -> np.ndarray:
         """(6,) vertical pull −T e_z at the sheave and its moment about G (N, N·m)."""
@@ -354,9 +353,6 @@ class VesselModel:
     def velocity(self) -> np.ndarray:
         """(6,) time derivative of the pose (m/s, rad/s)."""
         return self.state[6:12]
-
-    def _aframe_position(self, pose: np.ndarray) -> np.ndarray:
-        return self.cog + pose[:3] + rotation_matrix(*pose[3:]) @ self._arm
 
     aframe: tuple[float, float, float]
     """Vertical displacement of the sheave from its equilibrium (m, up), its velocity
