@@ -312,16 +312,17 @@ def _other_outputs(vessel) -> list[str]:
 
 def _recording(vessel, tether, n: int):
     """Value references (vessel out, vessel in, tether out, tether in, vessel's other
-    outputs) and the arrays of an n-step run — sheave (n+1, 3), tension and cage heave
+    outputs), the arrays of an n-step run — sheave (n+1, 3), tension and cage heave
     (n+1), tether inputs (n, 3), vessel tension input (n) and the vessel's other outputs
-    (n+1, m) — with the first samples read."""
+    (n+1, m) — with the first samples read, and the names of those other outputs."""
+    names = _other_outputs(vessel)
     refs = (vessel.vr(SHEAVE), vessel.vr([TENSION_IN]), tether.vr([TENSION_OUT, "cage.heave"]), tether.vr(TETHER_IN),
-            vessel.vr(_other_outputs(vessel)))
+            vessel.vr(names))
     sheave, tension, cage = np.empty((n + 1, 3)), np.empty(n + 1), np.empty(n + 1)
     other = np.empty((n + 1, len(refs[4])))
     sheave[0], other[0] = vessel.fmu.getReal(refs[0]), vessel.fmu.getReal(refs[4])
     tension[0], cage[0] = tether.fmu.getReal(refs[2])
-    return refs, sheave, tension, cage, np.empty((n, 3)), np.empty(n), other
+    return refs, sheave, tension, cage, np.empty((n, 3)), np.empty(n), other, names
 
 
 def _progress(master: str, n: int, dt: float, progress: bool | None):
@@ -341,9 +342,10 @@ def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_par
     started = time.perf_counter()
     name = master if master == "jacobi" else f"gauss_seidel_{tether_input}"
     with _session(vessel_fmu, tether_fmu, vessel_params, tether_params) as (vessel, tether, static):
-        (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other = _recording(vessel, tether, n)
-        names = _other_outputs(vessel)
+        (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other, names = \
+            _recording(vessel, tether, n)
         loop_start = time.perf_counter()
+        v_all = v_out + x_out                   # the sheave, then the other outputs: one read a step
         vstep, tstep = vessel.fmu.doStep, tether.fmu.doStep
         vset, tset, vget, tget = vessel.fmu.setReal, tether.fmu.setReal, vessel.fmu.getReal, tether.fmu.getReal
         with _progress(name, n, dt, progress) as bar:
@@ -356,10 +358,12 @@ def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_par
                     tset(t_in, list(tin[k]))
                     vstep(t, dt)
                     tstep(t, dt)
-                    sheave[k + 1] = vget(v_out)
+                    vessel_row = vget(v_all)
+                    sheave[k + 1] = vessel_row[:3]
                 else:
                     vstep(t, dt)
-                    sheave[k + 1] = vget(v_out)
+                    vessel_row = vget(v_all)
+                    sheave[k + 1] = vessel_row[:3]
                     if tether_input == "end":
                         tin[k] = sheave[k + 1]
                     else:
@@ -367,7 +371,7 @@ def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_par
                     tset(t_in, list(tin[k]))
                     tstep(t, dt)
                 tension[k + 1], cage[k + 1] = tget(t_out)
-                other[k + 1] = vget(x_out)
+                other[k + 1] = vessel_row[3:]
                 bar.update()
         timing = _timing(started, loop_start)
     run = CoupledRun(name, dt, np.arange(n + 1) * dt, sheave, tin, tension, tension_in, cage, static,
@@ -407,8 +411,8 @@ def run_iterative(vessel_fmu, tether_fmu, duration: float, dt: float, vessel_par
     started = time.perf_counter()
     with _session(vessel_fmu, tether_fmu, vessel_params, tether_params) as (vessel, tether, static):
         tol = 1e-6 * abs(static) if tolerance is None else float(tolerance)
-        (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other = _recording(vessel, tether, n)
-        names = _other_outputs(vessel)
+        (v_out, v_in, t_out, t_in, x_out), sheave, tension, cage, tin, tension_in, other, names = \
+            _recording(vessel, tether, n)
         iterations, residual = np.zeros(n, dtype=int), np.empty(n)
         loop_start = time.perf_counter()
         vf, tf = vessel.fmu, tether.fmu
