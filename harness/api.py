@@ -33,7 +33,7 @@ import numpy as np
 from harness import plots as figures
 from harness.fmu_runner import DEFAULT_FMU, Trajectory, simulate
 from harness.report import Report, analyse
-from harness.results import atomic_folder, write_json, write_timeseries
+from harness.results import write_run_folder
 from harness.scenario import Scenario, load_scenario
 from harness.ship_input import ship_motion
 
@@ -116,12 +116,8 @@ def run(scenario: Scenario | str | Path | None = None,
         content = summary(scenario, trajectory, report, [], clock.perf_counter() - started)
         return RunResult(scenario, trajectory, report, content, None)
     folder = Path(output) if output is not None else scenario.output_folder
-    with atomic_folder(folder) as staging:
-        write_timeseries(staging / "timeseries.csv", trajectory.time, trajectory.signals,
-                         trajectory.units)
-        (staging / "scenario.toml").write_text(scenario.to_toml(), encoding="utf-8")
-        drawn = figures.run_figures(trajectory, report, staging) if plots else []
-        files = ["timeseries.csv", "scenario.toml", "summary.json"] + [p.name for p in drawn]
-        content = summary(scenario, trajectory, report, files, clock.perf_counter() - started)
-        write_json(staging / "summary.json", content)
+    content = write_run_folder(
+        folder, trajectory.time, trajectory.signals, trajectory.units, scenario.to_toml(),
+        lambda staging: figures.run_figures(trajectory, report, staging) if plots else [],
+        lambda files: summary(scenario, trajectory, report, files, clock.perf_counter() - started))
     return RunResult(scenario, trajectory, report, content, folder)

@@ -59,7 +59,7 @@ from harness.analysis import welch_spectrum
 from harness.coupled_scenario import VESSEL, CoupledScenario, load_coupled_scenario
 from harness.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU
 from harness.report import segment_duration
-from harness.results import atomic_folder, write_json, write_timeseries
+from harness.results import write_run_folder
 from harness.scenario import ScenarioError
 
 MOTIONS = tuple(f"motion.{dof}" for dof in ("surge", "sway", "heave", "roll", "pitch", "yaw"))
@@ -200,12 +200,9 @@ def run_coupled(scenario: CoupledScenario | str | Path | None = None,
         content = summary(scenario, run, signals, simulation_wall_time, clock.perf_counter() - started, fmus, [])
         return CoupledResult(scenario, run, signals, units, content, None)
     folder = Path(output) if output is not None else scenario.output_folder
-    with atomic_folder(folder) as staging:
-        write_timeseries(staging / "timeseries.csv", run.time, signals, units)
-        (staging / "scenario.toml").write_text(scenario.to_toml(), encoding="utf-8")
-        drawn = figures(run, signals, staging) if plots else []
-        files = ["timeseries.csv", "scenario.toml", "summary.json"] + [p.name for p in drawn]
-        content = summary(scenario, run, signals, simulation_wall_time, clock.perf_counter() - started,
-                          fmus, files)
-        write_json(staging / "summary.json", content)
+    content = write_run_folder(
+        folder, run.time, signals, units, scenario.to_toml(),
+        lambda staging: figures(run, signals, staging) if plots else [],
+        lambda files: summary(scenario, run, signals, simulation_wall_time, clock.perf_counter() - started, fmus,
+                              files))
     return CoupledResult(scenario, run, signals, units, content, folder)

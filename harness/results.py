@@ -129,3 +129,18 @@ def write_json(path: str | os.PathLike, content: Mapping) -> Path:
     Path(path).write_text(json.dumps(content, indent=2, allow_nan=False) + "\n",
                           encoding="utf-8")
     return Path(path)
+
+
+def write_run_folder(folder: str | os.PathLike, time: np.ndarray, signals: Mapping[str, np.ndarray],
+                     units: Mapping[str, str], scenario_toml: str, draw, make_summary) -> dict:
+    """Write a run's results folder atomically (:func:`atomic_folder`): ``timeseries.csv``,
+    ``scenario.toml`` (the scenario, reloadable), the figures ``draw(staging)`` returns
+    (paths) and ``summary.json`` = ``make_summary(files)``, the list of the folder's file
+    names; returns the summary."""
+    with atomic_folder(folder) as staging:
+        write_timeseries(staging / "timeseries.csv", time, signals, units)
+        (staging / "scenario.toml").write_text(scenario_toml, encoding="utf-8")
+        drawn = draw(staging)
+        content = make_summary(["timeseries.csv", "scenario.toml", "summary.json"] + [p.name for p in drawn])
+        write_json(staging / "summary.json", content)
+    return content
