@@ -23,17 +23,32 @@
  *    happen when a host unloads the FMU (NumPy does not survive re-initialisation).
  *  - An exit handler works around a use after free in pythonfmu's own exit sequence
  *    (see load_real_library); the shim makes itself non-unloadable for that.
+ *  - pythonfmu's library is not linked against libpython: it expects the host process
+ *    to be a Python. Before loading it the shim makes a Python runtime available when
+ *    the process has none (a C/C++ host), see ensure_python_runtime: the interpreter is
+ *    $TETHERSIM_PYTHON (a python executable or a venv/prefix folder), else the build's
+ *    interpreter recorded in resources/python_interpreter.txt; its runtime is learnt
+ *    by running resources/python_probe.py with it, then its shared libpython is loaded
+ *    RTLD_GLOBAL and started with that interpreter's home and sys.path, and the GIL is
+ *    released, so pythonfmu's calls take it from whichever host thread calls. Inside
+ *    a Python host (Py_IsInitialized() true in the process) nothing of this happens.
  *
  * Built by fmu_src/status_shim.py (FMI 2.0 headers from FMPy's c-code folder).
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <pthread.h>
+#include <spawn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "fmi2Functions.h"
 
@@ -58,11 +73,241 @@ static struct { CS_FUNCTIONS(DECLARE_POINTER) } real;
 
 static pthread_once_t load_once = PTHREAD_ONCE_INIT;
 static void *real_handle;            /* never dlclose()d */
-static char load_error[PATH_MAX + 256];
+static char load_error[2 * PATH_MAX + 512];
+
+/* Why the shim cannot serve (logged at every fmi2Instantiate); may be truncated. */
+__attribute__((format(printf, 1, 2))) static void set_error(const char *format, ...)
+{
+    va_list args;
+    va_start(args, format);
+    vsnprintf(load_error, sizeof load_error, format, args);
+    va_end(args);
+}
 
 static void (*finalize_real)(void);  /* pythonfmu's finalizePythonInterpreter */
 
 static void shim_logger(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+
+/* ----------------------------------------- a Python runtime for hosts that have none */
+
+#define INTERPRETER_ENV "TETHERSIM_PYTHON"
+#define INTERPRETER_FILE "python_interpreter.txt"
+#define PROBE_FILE "python_probe.py"
+#define PROBE_OUTPUT_MAX (1 << 20)
+
+extern char **environ;
+
+static char runtime_note[2 * PATH_MAX + 512];   /* what was started, logged at instantiation */
+
+/* <fmu>/binaries/linux64/<id>.so -> <fmu>/resources */
+static int resources_folder(const char *self_path, char *out, size_t size)
+{
+    char path[PATH_MAX];
+    if (snprintf(path, sizeof path, "%s", self_path) >= (int)sizeof path)
+        return 0;
+    for (int up = 0; up < 3; up++) {
+        char *slash = strrchr(path, '/');
+        if (!slash)
+            return 0;
+        *slash = '\0';
+    }
+    return snprintf(out, size, "%s/resources", path[0] ? path : ".") < (int)size;
+}
+
+/* The interpreter to start, and where the choice came from (for messages). */
+static int choose_interpreter(const char *resources, char *exe, size_t size, char *origin, size_t origin_size)
+{
+    const char *chosen = getenv(INTERPRETER_ENV);
+    struct stat st;
+    if (chosen && *chosen) {
+        int folder = stat(chosen, &st) == 0 && S_ISDIR(st.st_mode);
+        snprintf(origin, origin_size, "$" INTERPRETER_ENV "=%s", chosen);
+        if (snprintf(exe, size, folder ? "%s/bin/python3" : "%s", chosen) >= (int)size)
+            return 0;
+    } else {
+        char record[PATH_MAX + 64];
+        snprintf(record, sizeof record, "%s/" INTERPRETER_FILE, resources);
+        FILE *file = fopen(record, "r");
+        if (!file) {
+            set_error("status shim: this process has no Python and none is chosen: "
+                     "set " INTERPRETER_ENV " to a python3 executable (or a venv) that has the packages of "
+                     "%s/requirements.txt (%s: %s)", resources, record, strerror(errno));
+            return 0;
+        }
+        int got = fgets(exe, (int)size, file) != NULL;
+        fclose(file);
+        exe[got ? strcspn(exe, "\r\n") : 0] = '\0';
+        snprintf(origin, origin_size, "the build's interpreter (resources/" INTERPRETER_FILE ")");
+    }
+    if (!exe[0] || access(exe, X_OK) != 0) {
+        set_error("status shim: this process has no Python, and the interpreter "
+                 "'%s' from %s cannot be run (%s): set " INTERPRETER_ENV " to a python3 executable (or a venv) "
+                 "that has the packages of %s/requirements.txt", exe, origin, exe[0] ? strerror(errno) : "empty",
+                 resources);
+        return 0;
+    }
+    return 1;
+}
+
+/* Run "<exe> python_probe.py requirements.txt"; returns its output (malloc'd) or NULL. */
+static char *run_probe(const char *exe, const char *resources)
+{
+    char probe[PATH_MAX + 64], requirements[PATH_MAX + 64];
+    snprintf(probe, sizeof probe, "%s/" PROBE_FILE, resources);
+    snprintf(requirements, sizeof requirements, "%s/requirements.txt", resources);
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) != 0) {
+        set_error("status shim: pipe: %s", strerror(errno));
+        return NULL;
+    }
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
+    char *argv[] = {(char *)exe, probe, requirements, NULL};
+    pid_t pid;
+    int spawned = posix_spawn(&pid, exe, &actions, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&actions);
+    close(fds[1]);
+    if (spawned != 0) {
+        close(fds[0]);
+        set_error("status shim: cannot run %s: %s", exe, strerror(spawned));
+        return NULL;
+    }
+    size_t used = 0;
+    char *text = malloc(PROBE_OUTPUT_MAX + 1);
+    for (ssize_t got = 1; text && got > 0 && used < PROBE_OUTPUT_MAX;) {
+        got = read(fds[0], text + used, PROBE_OUTPUT_MAX - used);
+        if (got > 0)
+            used += (size_t)got;
+        else if (got < 0 && errno == EINTR)
+            got = 1;
+    }
+    close(fds[0]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!text) {
+        set_error("status shim: out of memory");
+        return NULL;
+    }
+    text[used] = '\0';
+    return text;
+}
+
+/* The value of line "key value" in the probe's output, copied to out ("" if absent). */
+static const char *probe_value(const char *text, const char *key, char *out, size_t size)
+{
+    size_t n = strlen(key);
+    out[0] = '\0';
+    for (const char *line = text; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
+        if (strncmp(line, key, n) == 0 && line[n] == ' ') {
+            size_t length = strcspn(line + n + 1, "\n");
+            snprintf(out, size, "%.*s", (int)length, line + n + 1);
+            break;
+        }
+    }
+    return out;
+}
+
+/* Every "missing <name>" of the probe's output, comma-separated, into out. */
+static void probe_missing(const char *text, char *out, size_t size)
+{
+    out[0] = '\0';
+    for (const char *line = text; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
+        if (strncmp(line, "missing ", 8) == 0) {
+            size_t used = strlen(out);
+            snprintf(out + used, size - used, "%s%.*s", used ? ", " : "", (int)strcspn(line + 8, "\n"), line + 8);
+        }
+    }
+}
+
+/* Start the interpreter of libpython (already in the process or loaded here). */
+static int start_python(void *symbols, const char *home, const char *bootstrap)
+{
+    int (*is_initialized)(void) = (int (*)(void))dlsym(symbols, "Py_IsInitialized");
+    void (*initialize)(int) = (void (*)(int))dlsym(symbols, "Py_InitializeEx");
+    int (*run)(const char *) = (int (*)(const char *))dlsym(symbols, "PyRun_SimpleString");
+    void *(*save_thread)(void) = (void *(*)(void))dlsym(symbols, "PyEval_SaveThread");
+    if (!is_initialized || !initialize || !run || !save_thread) {
+        set_error("status shim: the Python library lacks the embedding API");
+        return 0;
+    }
+    if (is_initialized())
+        return 1;
+    /* PYTHONHOME pins the standard library to the chosen interpreter's (rather than a
+       python3 found on PATH); the host's own value is put back right after. */
+    const char *previous = getenv("PYTHONHOME");
+    char *saved = previous ? strdup(previous) : NULL;
+    setenv("PYTHONHOME", home, 1);
+    initialize(0);                                  /* 0: leave the host's signal handlers alone */
+    if (saved) {
+        setenv("PYTHONHOME", saved, 1);
+        free(saved);
+    } else {
+        unsetenv("PYTHONHOME");
+    }
+    int failed = run(bootstrap) != 0;               /* sys.path etc. of the chosen interpreter */
+    save_thread();                                  /* release the GIL: pythonfmu takes it per call */
+    if (failed) {
+        set_error("status shim: setting up the interpreter's sys.path failed "
+                 "(traceback on standard error)");
+        return 0;
+    }
+    return 1;
+}
+
+/* Make a Python runtime available to pythonfmu's library (see the file comment). */
+static int ensure_python_runtime(const char *self_path)
+{
+    int (*in_process)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    if (in_process && in_process())
+        return 1;                                   /* a Python host: nothing to do */
+    char resources[PATH_MAX], exe[PATH_MAX], origin[PATH_MAX + 64];
+    if (!resources_folder(self_path, resources, sizeof resources)) {
+        set_error("status shim: no resources folder beside %s", self_path);
+        return 0;
+    }
+    if (!choose_interpreter(resources, exe, sizeof exe, origin, sizeof origin))
+        return 0;
+    char *probe = run_probe(exe, resources);
+    if (!probe)
+        return 0;
+    char libpython[PATH_MAX], home[2 * PATH_MAX], version[64], problem[512], missing[512];
+    static char bootstrap[PROBE_OUTPUT_MAX];
+    probe_value(probe, "libpython", libpython, sizeof libpython);
+    probe_value(probe, "home", home, sizeof home);
+    probe_value(probe, "bootstrap", bootstrap, sizeof bootstrap);
+    probe_value(probe, "version", version, sizeof version);
+    probe_value(probe, "error", problem, sizeof problem);
+    probe_missing(probe, missing, sizeof missing);
+    int complete = strstr(probe, "\nend") != NULL;
+    if (!complete || problem[0] || missing[0] || !libpython[0]) {
+        if (problem[0])
+            set_error("status shim: %s (from %s)", problem, origin);
+        else if (missing[0])
+            set_error("status shim: the interpreter %s (from %s) lacks %s: install "
+                     "%s/requirements.txt into it (pip install -r, or pythonfmu deploy), or set "
+                     INTERPRETER_ENV " to one that has them", exe, origin, missing, resources);
+        else
+            set_error("status shim: %s (from %s) failed to describe itself: %.300s",
+                     exe, origin, probe);
+        free(probe);
+        return 0;
+    }
+    free(probe);
+    void *symbols = in_process ? RTLD_DEFAULT : dlopen(libpython, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE);
+    if (!symbols) {
+        set_error("status shim: cannot load %s (of %s, from %s): %s", libpython, exe, origin, dlerror());
+        return 0;
+    }
+    if (!start_python(symbols, home, bootstrap))
+        return 0;
+    size_t used = (size_t)snprintf(runtime_note, sizeof runtime_note, "started Python %s of ", version);
+    snprintf(runtime_note + used, sizeof runtime_note - used, "%.*s (%.*s)", PATH_MAX, exe, PATH_MAX, origin);
+    return 1;
+}
 
 static void load_real_library(void)
 {
@@ -70,7 +315,7 @@ static void load_real_library(void)
        another FMU's symbol in a host that loads libraries RTLD_GLOBAL). */
     Dl_info self;
     if (!dladdr((void *)shim_logger, &self) || !self.dli_fname) {
-        snprintf(load_error, sizeof load_error, "status shim: cannot find its own path");
+        set_error("status shim: cannot find its own path");
         return;
     }
     char path[PATH_MAX];
@@ -78,17 +323,19 @@ static void load_real_library(void)
     if (n > 3 && strcmp(self.dli_fname + n - 3, ".so") == 0)
         n -= 3;
     if (snprintf(path, sizeof path, "%.*s.pythonfmu.so", (int)n, self.dli_fname) >= (int)sizeof path) {
-        snprintf(load_error, sizeof load_error, "status shim: path too long: %s", self.dli_fname);
+        set_error("status shim: path too long: %s", self.dli_fname);
         return;
     }
+    if (!ensure_python_runtime(self.dli_fname))
+        return;
     void *handle = dlopen(path, RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
     if (!handle) {
-        snprintf(load_error, sizeof load_error, "status shim: cannot load %s: %s", path, dlerror());
+        set_error("status shim: cannot load %s: %s", path, dlerror());
         return;
     }
 #define LOOKUP(f) \
     if (!(real.f = (f##TYPE *)dlsym(handle, #f))) { \
-        snprintf(load_error, sizeof load_error, "status shim: %s lacks " #f, path); \
+        set_error("status shim: %s lacks " #f, path); \
         return; \
     }
     CS_FUNCTIONS(LOOKUP)
@@ -195,8 +442,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     pthread_once(&load_once, load_real_library);
     if (!real_handle) {
         if (functions && functions->logger)
-            functions->logger(functions->componentEnvironment, instanceName, fmi2Fatal,
-                              "logStatusFatal", "%s", load_error);
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Error,
+                              "logStatusError", "%s", load_error);
         return NULL;
     }
     if (!functions)
@@ -210,6 +457,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     w->to_real.logger = shim_logger;
     w->to_real.stepFinished = functions->stepFinished ? shim_step_finished : NULL;
     w->to_real.componentEnvironment = w;
+    if (runtime_note[0] && host_wants(w, "logAll"))
+        functions->logger(functions->componentEnvironment, instanceName, fmi2OK, "logAll", "status shim: %s",
+                          runtime_note);
     w->real = real.fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation,
                                    &w->to_real, visible, fmi2True);
     if (!w->real) {

@@ -34,12 +34,8 @@ The results folder, written atomically (:func:`harness.results.atomic_folder`):
   statistics (mean, std, rms, min, max) of every time-series signal;
 * ``scenario.toml`` (reloadable) and the figures (:func:`figures`).
 
-FMUs: pythonfmu FMUs run in this interpreter and put their resources folder first on
-``sys.path``, where their bundled copies of ``models``, ``fmu_src`` and ``pythonfmu``
-would shadow the project's for whatever is imported later.  The scenario already imports
-the project's ``models``; :func:`run_coupled` imports the project's ``fmu_src`` and
-``pythonfmu`` too before loading the FMUs, so both FMUs run one consistent copy, the
-project's, in any process (a fresh ``tethersim coupled`` or a Python session).
+FMUs: pythonfmu FMUs run in this interpreter; each runs its own bundled code, under
+package names of its own (fmu_src/bundle.py), never the project's ``models``.
 """
 
 from __future__ import annotations
@@ -179,9 +175,6 @@ def run_coupled(scenario: CoupledScenario | str | Path | None = None,
     (None: if stderr is a terminal).  Raises ScenarioError for a bad scenario, FmuError
     when an FMI call fails, FileNotFoundError for a missing FMU.
     """
-    import fmu_src.slave_support  # noqa: F401  the project's copies, see the module docstring
-    import pythonfmu  # noqa: F401
-
     started = clock.perf_counter()
     if not isinstance(scenario, CoupledScenario):
         scenario = load_coupled_scenario(scenario, values=overrides)

@@ -8,14 +8,6 @@ from pathlib import Path
 
 import pytest
 
-# pythonfmu FMUs run in the host's interpreter and put their resources folder first on
-# sys.path (the harness tests run TetherCage.fmu in the pytest process). Importing the
-# installed packages here first keeps an FMU's bundled copies of pythonfmu, models and
-# fmu_src from shadowing them for the tests that follow.
-import fmu_src.build  # noqa: E402,F401
-import models.tether_model  # noqa: E402,F401
-import pythonfmu  # noqa: E402,F401
-
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "build" / "fmu"
 DRIVER = Path(__file__).with_name("fmu_driver.py")
@@ -38,17 +30,35 @@ def tethercage_fmu() -> Path:
 
 
 def run_in_fresh_host(scenario: str, spec: dict, workdir: Path, timeout: float = 300.0,
-                      driver: Path = DRIVER) -> tuple[dict, str]:
-    """Run ``tests/fmu_driver.py SCENARIO`` (or ``driver``) in a new process; return
-    (result, combined output).
+                      driver: Path = DRIVER, python: str | Path = sys.executable,
+                      env: dict | None = None) -> tuple[dict, str]:
+    """Run ``tests/fmu_driver.py SCENARIO`` (or ``driver``) in a new process of ``python``
+    (default this one) with environment ``env`` (default this one's); return (result,
+    combined output).
 
     Asserts that the host process exited with code 0 (no crash at unload or exit).
     """
     spec_path = workdir / f"{scenario}.json"
     spec_path.write_text(json.dumps(spec))
-    proc = subprocess.run([sys.executable, str(driver), scenario, str(spec_path)], cwd=workdir,
-                          capture_output=True, text=True, timeout=timeout)
+    proc = subprocess.run([str(python), str(driver), scenario, str(spec_path)], cwd=workdir,
+                          capture_output=True, text=True, timeout=timeout, env=env)
     output = proc.stdout + proc.stderr
     assert proc.returncode == 0, f"host exited with {proc.returncode}:\n{output[-3000:]}"
     line = next(l for l in proc.stdout.splitlines() if l.startswith("RESULT "))
     return json.loads(line[len("RESULT "):]), output
+
+
+@pytest.fixture(scope="session")
+def vessel_fmu() -> Path:
+    """build/fmu/Vessel.fmu (rebuilt here when stale)."""
+    return built_fmu("Vessel")
+
+
+@pytest.fixture(scope="session")
+def clean_venv(tmp_path_factory, tethercage_fmu, vessel_fmu) -> Path:
+    """The python of a venv with fmpy, libcosimpy and the FMUs' requirements only
+    (tests/clean_venv.py)."""
+    from importlib import metadata
+    from clean_venv import make_clean_venv
+    return make_clean_venv(tmp_path_factory.mktemp("clean_venv") / "venv", [tethercage_fmu, vessel_fmu],
+                           [f"libcosimpy=={metadata.version('libcosimpy')}"])

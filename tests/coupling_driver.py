@@ -4,8 +4,8 @@ writes arrays to ``spec["out"]`` (.npz).
 
 Scenarios: ``harness`` (harness.coupling masters, each of ``spec["masters"]``),
 ``failure`` (each master with ``spec``'s parameters, expected to fail: its FmuError),
-``libcosim`` (build/fmu/OspSystemStructure.xml in libcosimpy), ``fmpy_ssp`` (fmpy on
-the .ssp). Only ``harness.coupling`` of the project is imported (it imports fmpy only),
+``libcosim`` (build/fmu/OspSystemStructure.xml in libcosimpy: portable_driver.py's),
+``fmpy_ssp`` (fmpy on the .ssp). Only ``harness.coupling`` of the project is imported (it imports fmpy only),
 so the FMUs run their bundled ``models``.
 """
 from __future__ import annotations
@@ -19,6 +19,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from harness import coupling  # noqa: E402
+from portable_driver import scenario_libcosim  # noqa: E402,F401  (libcosim: no project code needed)
 
 
 def scenario_harness(spec):
@@ -39,44 +40,6 @@ def scenario_harness(spec):
             out[f"{key}.iterations"], out[f"{key}.residual"] = run.iterations, run.residual
     np.savez(spec["out"], **out)
     return result
-
-
-def scenario_libcosim(spec):
-    from fmpy import read_model_description
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimObserver import CosimObserver
-
-    def refs(fmu):
-        return {v.name: (v.valueReference, v.type) for v in read_model_description(fmu).modelVariables}
-
-    start = time.perf_counter()
-    execution = CosimExecution.from_osp_config_file(spec["config"])
-    vessel = execution.slave_index_from_instance_name("vessel")
-    tether = execution.slave_index_from_instance_name("tether")
-    vrefs, trefs = refs(spec["vessel"]), refs(spec["tether"])
-    for name, value in spec.get("vessel_params", {}).items():
-        vr, kind = vrefs[name]
-        {"Real": execution.real_initial_value, "Integer": execution.integer_initial_value,
-         "Boolean": execution.boolean_initial_value}[kind](vessel, vr, value)
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer)
-    v_out = [vrefs[n][0] for n in coupling.SHEAVE + (coupling.TENSION_IN,)]
-    t_out = [trefs[n][0] for n in (coupling.TENSION_OUT, "cage.heave")]
-    n = int(round(spec["duration"] / spec["dt"]))
-    sheave, tension_in = np.empty((n + 1, 3)), np.full(n, np.nan)
-    tension, cage = np.empty(n + 1), np.empty(n + 1)
-    sheave[0], tension[0], cage[0] = np.nan, np.nan, np.nan
-    for k in range(1, n + 1):
-        # the first step() also initialises; the last-value observer has nothing before it,
-        # so row 0 (t = 0) stays NaN
-        if not execution.step():
-            raise RuntimeError(f"libcosim step {k} failed")
-        values = observer.last_real_values(vessel, v_out)
-        sheave[k], tension_in[k - 1] = values[:3], values[3]
-        tension[k], cage[k] = observer.last_real_values(tether, t_out)
-    status = execution.status()
-    np.savez(spec["out"], sheave=sheave, tension=tension, tension_input=tension_in, cage_heave=cage)
-    return {"steps": n, "wall": time.perf_counter() - start, "time": status.current_time * 1e-9}
 
 
 def scenario_fmpy_ssp(spec):

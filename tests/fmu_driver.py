@@ -1,10 +1,10 @@
 """Drive a built FMU in a fresh host process: ``python fmu_driver.py SCENARIO SPEC.json``.
 
-The tests run every FMU check in its own process so that (1) the FMU's bundled
-``models`` package is what runs, not the checkout's (pythonfmu executes the slave in the
-host's interpreter, where an already imported ``models`` would win), and (2) the host's
-exit after unloading the FMU is part of what is tested. This script imports nothing of
-the project. It prints one JSON line (the scenario's result) and writes arrays to
+The tests run every FMU check in its own process so that (1) what runs is the FMU's
+bundled code alone (its package has names of its own, fmu_src/bundle.py; the scenarios
+report where the models came from and that no plain ``models``, ``fmu_src`` or
+``pythonfmu`` module was imported), and (2) the host's exit after unloading the FMU is
+part of what is tested. This script imports nothing of the project. It prints one JSON line (the scenario's result) and writes arrays to
 ``spec["out"]`` (.npz) when asked.
 
 Scenarios: run, state, instances, bad_parameter, bad_input, libcosim (TetherCage);
@@ -60,6 +60,21 @@ class Host:
         return out
 
 
+def bundled(suffix: str):
+    """The FMU's bundled module ``<its package>.<suffix>`` (fmu_src/bundle.py), from sys.modules."""
+    names = [m for m in sys.modules if m.startswith("tethersim_") and m.split(".", 1)[-1] == suffix]
+    assert len(names) == 1, names
+    return sys.modules[names[0]]
+
+
+def code_origin(host: Host) -> dict:
+    """Where the FMU's code came from: its bundled models package's file, the unzip
+    folder, and any plain ``models``/``fmu_src``/``pythonfmu`` module imported (none
+    should be: the bundle has names of its own)."""
+    plain = sorted(m for m in sys.modules if m.split(".")[0] in ("models", "fmu_src", "pythonfmu"))
+    return {"models_file": bundled("models").__file__, "unzip_dir": str(host.dir), "plain_modules": plain}
+
+
 def close(fmu: FMU2Slave) -> None:
     fmu.terminate()
     fmu.freeInstance()
@@ -71,7 +86,7 @@ def scenario_run(spec, host):
     out = host.steps(fmu, inputs, spec["dt"])
     close(fmu)
     np.savez(spec["out"], outputs=out)
-    return {"models_file": sys.modules["models"].__file__, "unzip_dir": str(host.dir)}
+    return code_origin(host)
 
 
 def scenario_state(spec, host):
@@ -223,8 +238,7 @@ def scenario_vessel(spec, host):
     from_blob = _vessel_steps(host, other, tensions[split:], dt, split * dt)
     close(other)
     np.savez(spec["out"], outputs=np.vstack([head, tail]), names=np.array(VESSEL_OUTPUTS))
-    return {"models_file": sys.modules["models"].__file__, "unzip_dir": str(host.dir),
-            "compiled": sys.modules["models.vessel.froude_krylov"].wetted_kernels is not None,
+    return {**code_origin(host), "compiled": bundled("models.vessel.froude_krylov").wetted_kernels is not None,
             "rollback_identical": bool(np.array_equal(tail, again)),
             "deserialised_identical": bool(np.array_equal(tail, from_blob)), "state_bytes": len(blob)}
 

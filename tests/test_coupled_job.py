@@ -184,8 +184,8 @@ def test_cli_errors_exit_2_in_one_line_and_write_nothing(tmp_path):
 
 
 def test_harness_run_equals_a_direct_master_call(fmus):
-    """In this process (conftest imported the project's models, fmu_src, pythonfmu):
-    the iterative master with a tolerance, 5 s, arrays bit for bit."""
+    """In this process, beside the project's own models, fmu_src and pythonfmu (the FMUs bundle theirs
+    under names of their own): the iterative master with a tolerance, 5 s, arrays bit for bit."""
     values = {"coupling.master": "iterative", "coupling.tolerance": 0.5, "run.duration": 5.0,
               "tether.elements": 20}
     result = run_coupled(None, values, vessel_fmu=fmus["vessel"], tether_fmu=fmus["tether"], write=False)

@@ -77,7 +77,7 @@ def fmpy_run(tethercage_fmu, tmp_path_factory):
 
 def test_the_fmu_runs_its_bundled_model_and_matches_the_model_itself(fmpy_run):
     rows, outputs, result = fmpy_run
-    assert result["models_file"].startswith(result["unzip_dir"])
+    assert result["models_file"].startswith(result["unzip_dir"]) and result["plain_modules"] == []
     reference = TetherCageModel(TetherCageParameters()).run(DT, rows[:, 0], rows[:, 1])
     for j, name in enumerate(["top_tension", "cage_tension", "cage_depth", "cage_heave",
                               "cage_heave_velocity", "cage_heave_acceleration"]):

@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from conftest import built_fmu, run_in_fresh_host
+from conftest import run_in_fresh_host
 from fmu_driver import VESSEL_OUTPUTS
 from models.vessel import froude_krylov
 from models.vessel.hydrodb import HydroDatabase
@@ -32,10 +32,6 @@ CONTRACT = {"mass": "kg", "cog.x": "m", "cog.y": "m", "cog.z": "m", "gyration.ro
             "motion.heave": "m", "motion.roll_velocity": "rad/s", "aframe.heave": "m",
             "aframe.heave_velocity": "m/s", "aframe.heave_acceleration": "m/s2", "wave.elevation": "m"}
 
-
-@pytest.fixture(scope="module")
-def vessel_fmu():
-    return built_fmu("Vessel")
 
 
 @pytest.fixture(scope="module")
@@ -110,7 +106,7 @@ def test_fresh_host_run_equals_the_model_and_state_continues_bit_for_bit(vessel_
     result, output = run_in_fresh_host("vessel", dict(fmu=str(vessel_fmu), inputs=str(tmp_path / "tensions.npy"),
                                                       dt=DT, split=200, params=params, out=str(tmp_path / "o.npz"),
                                                       hide_numba=not numba), tmp_path)
-    assert result["models_file"].startswith(result["unzip_dir"])
+    assert result["models_file"].startswith(result["unzip_dir"]) and result["plain_modules"] == []
     assert result["compiled"] == numba, output
     assert ("by compiled kernels (numba)" if numba else "by NumPy only (numba is not importable") in output
     assert result["rollback_identical"] and result["deserialised_identical"], output
