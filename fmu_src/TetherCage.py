@@ -3,7 +3,9 @@
 Heave positive UP, tensions positive in tension, SI units. The physics and its
 conventions are documented in ``models/tether_model.py``; this file only maps FMI
 variables onto it. The model is (re)built at fmi2ExitInitializationMode from the
-parameter values the host has set.
+parameter values the host has set. The warnings of its ``step`` (a velocity input that
+disagrees with the heave input, the first Newton failure of the solver; each once) are
+logged with status fmi2Warning, category ``logStatusWarning``; the step still succeeds.
 """
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ import math
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Variability, Integer, Real
 from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
 
 # The pythonfmu loader finds the slave class by the literal text "class X(Fmi2Slave):",
 # hence the alias.
@@ -20,6 +23,9 @@ from models.tether_model import TetherCageModel
 from models.tether_params import TetherCageParameters
 
 _HEAVE, _VELOCITY, _ACCELERATION = range(3)
+
+WARNING_CATEGORY = "logStatusWarning"
+"""Log category of the model's warnings (fmi2Warning): inconsistent sheave inputs, solver trouble."""
 
 
 class TetherCage(Fmi2Slave):
@@ -41,7 +47,8 @@ class TetherCage(Fmi2Slave):
                          setter=lambda v: setattr(self, "use_acceleration_input", v)))
         self.inputs = [0.0, 0.0, 0.0]
         self.input("ship.heave", self.inputs, _HEAVE, "m", "Heave of the A-frame sheave (up)")
-        self.input("ship.heave_velocity", self.inputs, _VELOCITY, "m/s", "Sheave heave velocity (up)")
+        self.input("ship.heave_velocity", self.inputs, _VELOCITY, "m/s",
+                   "Sheave heave velocity (up); ignored when ship.derive_velocity is true")
         self.input("ship.heave_acceleration", self.inputs, _ACCELERATION, "m/s2",
                    "Sheave heave acceleration (up); used when ship.use_acceleration_input is true")
         self.model = TetherCageModel()
@@ -56,6 +63,18 @@ class TetherCage(Fmi2Slave):
         self.output("tether.slack", Boolean, lambda: self.model.slack, description="Some tether element is slack now")
         self.output("snap.count", Integer, lambda: self.model.snap_count,
                     description="Snap events so far: re-tensioning of the tether after some element was slack")
+        self.output("solver.newton_failures", Integer, lambda: self.model.newton_failures,
+                    description="Solver substeps whose Newton iteration reached its iteration limit so far "
+                                "(should stay 0; if not, make solver.max_step smaller)")
+        # registered after the older variables, whose value references so stay what they were
+        self.derive_velocity = False
+        self.add(Boolean("ship.derive_velocity", causality=Fmi2Causality.parameter,
+                         variability=Fmi2Variability.fixed,
+                         description="true: derive the sheave velocity from successive ship.heave samples "
+                                     "(second-order backward difference) and ignore ship.heave_velocity, for "
+                                     "hosts that connect the heave only; false: take ship.heave_velocity",
+                         getter=lambda: self.derive_velocity,
+                         setter=lambda v: setattr(self, "derive_velocity", v)))
 
     def exit_initialization_mode(self):
         params = TetherCageParameters(**self.values)
@@ -68,14 +87,21 @@ class TetherCage(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         heave, velocity, acceleration = self.inputs
-        if not self.use_acceleration_input and not math.isfinite(acceleration):
-            # unused by the model, but a non-finite input is the host's error all the same
-            self.fail("ship.heave_acceleration", f"input is {acceleration!r} at t = {current_time:g} s; "
-                      "the step was not taken")
+        unused = [("ship.heave_velocity", velocity)] if self.derive_velocity else []
+        if not self.use_acceleration_input:
+            unused.append(("ship.heave_acceleration", acceleration))
+        for name, value in unused:
+            if not math.isfinite(value):
+                # unused by the model, but a non-finite input is the host's error all the same
+                self.fail(name, f"input is {value!r} at t = {current_time:g} s; the step was not taken")
         try:
-            self.model.step(step_size, heave, velocity, acceleration if self.use_acceleration_input else None)
+            warnings = self.model.step(step_size, heave, None if self.derive_velocity else velocity,
+                                       acceleration if self.use_acceleration_input else None)
         except ModelInputError as err:
             self.fail(err.name, f"{err.problem} at t = {current_time:g} s; the step was not taken")
+        for name, problem in warnings:
+            self.log(f"{self.instance_name}: {name}: in the step from t = {current_time:g} s, {problem}",
+                     Fmi2Status.warning, WARNING_CATEGORY)
         return True
 
     def model_state(self):

@@ -6,6 +6,8 @@ Everything here is computed with :mod:`harness.analysis` on a :class:`Trajectory
   starts at the end of the input ramp (the fade-in is not representative);
 - slack time fraction (share of samples with ``tether.slack``) and the final
   ``snap.count``, over the whole run;
+- the final ``solver.newton_failures`` (solver substeps whose Newton iteration hit its
+  limit; should be 0, else make ``solver.max_step`` smaller);
 - snap events in both tensions (:func:`harness.analysis.detect_snap_loads` with the
   static tensions W_CG + W_ROV + W·L at the top and W_CG + W_ROV at the cage);
 - Welch spectra of ship heave and cage acceleration, the excitation peak (maximum of
@@ -66,6 +68,7 @@ class Report:
     initial: dict[str, float]
     slack_fraction: float
     snap_count: int
+    newton_failures: int
     static_tension: dict[str, float]
     snap_events: dict[str, list[SnapEvent]]
     natural_frequencies: np.ndarray
@@ -85,6 +88,7 @@ class Report:
                                "static": self.static_tension[name]} for name in TENSIONS},
             "slack_time_fraction": self.slack_fraction,
             "snap_count": self.snap_count,
+            "solver_newton_failures": self.newton_failures,
             "snap_events": {name: [_event_dict(e) for e in events]
                             for name, events in self.snap_events.items()},
             "round_trip_time_s": self.round_trip,
@@ -177,7 +181,8 @@ def analyse(trajectory: Trajectory, parameters: dict, ramp: float) -> Report:
         skipped = "the ship does not move"
     return Report(window, statistics, initial,
                   float(np.mean(trajectory["tether.slack"])),
-                  int(trajectory["snap.count"][-1]), static, events,
+                  int(trajectory["snap.count"][-1]),
+                  int(trajectory["solver.newton_failures"][-1]), static, events,
                   rod_tip_mass_frequencies(length, mass, stiffness, tip_mass),
                   2.0 * length / math.sqrt(stiffness / mass),
                   None if skipped else spectral_analysis(trajectory, window[0], segment),

@@ -6,6 +6,16 @@ Interface conventions (what the FMU and the harness see):
   optionally, heave acceleration (m/s², up). Internally z is positive down (MODEL.md),
   so ``Z = −h``. When no acceleration is given it is estimated from successive velocity
   samples, ``A_n = (V_n − V_{n−1})/h_{n−1}`` (a half-step lag; A = 0 on the first step).
+  When no velocity is given either (``step(…, heave_velocity=None)``, the FMU's
+  ``ship.derive_velocity``) it is derived from successive heave samples
+  (:func:`heave_rate`, second order; V = 0 on the first step, first order on the second).
+* the velocity input is checked against the heave input (``step`` only): over windows of
+  ``VELOCITY_CHECK_WINDOW`` s, the trapezoidal time integral of the velocity samples
+  must follow the heave samples within ``VELOCITY_CHECK_RELATIVE`` of the window's heave
+  range plus ``VELOCITY_CHECK_ABSOLUTE``. A host that connects the heave only (velocity
+  left at 0) otherwise moves the tether rigidly with the ship: static tension, silently
+  wrong. The first failed window, and the first Newton failure of the solver, are
+  returned by ``step`` as warnings (once per run).
 * Within a communication step ``[t, t+H]`` the sheave follows the consistent path
   ``V(τ) = V_n + A_n·τ`` with ``A_n`` held. The tether is solved in the frame moving with
   the sheave, so the sheave's *position* never enters the dynamics — only its velocity
@@ -46,15 +56,54 @@ NEWTON_MAX_ITER = 30
 WAKE_MIN_SPEED = 1e-3
 """No wake parcels are released while the cage moves slower than this (m/s)."""
 
-_STATE_ARRAYS = ("u", "v", "a", "force", "tens", "parcels", "st", "host")
+VELOCITY_CHECK_WINDOW = 5.0
+"""Length of the windows over which the velocity input is checked against the heave input (s)."""
+
+VELOCITY_CHECK_RELATIVE = 0.01
+"""Tolerated mismatch of the integrated velocity, as a fraction of the window's heave range."""
+
+VELOCITY_CHECK_ABSOLUTE = 1e-3
+"""Tolerated mismatch of the integrated velocity on top of the relative part (m)."""
+
+_STATE_ARRAYS = ("u", "v", "a", "force", "tens", "parcels", "st", "host", "sheave")
 # host scalars: time, previous input velocity (up), its step, previous-input flag,
 # heave/velocity/acceleration of the sheave at the end of the last step (up)
 _H_TIME, _H_PREV_V, _H_PREV_STEP, _H_HAS_PREV, _H_HEAVE, _H_VEL, _H_ACC = range(7)
+# sheave-input scalars: the last two heave samples (m, up), the steps after them (s),
+# samples seen (0, 1, 2 = two or more), the last velocity sample (m/s, up); the check's
+# window: time (s), heave at its start (m), integrated velocity since (m), the least and
+# largest heave and integrated velocity (m), the largest mismatch (m), warned flag. A list of
+# floats, not an array: NumPy scalar indexing made the per-step check cost 4.6 µs,
+# this ≈ 1 µs (the whole step at rest ≈ 6 µs); get_state/set_state convert.
+(_I_HEAVE_1, _I_HEAVE_2, _I_STEP_1, _I_STEP_2, _I_SAMPLES, _I_VELOCITY_1, _I_ELAPSED, _I_START,
+ _I_PATH, _I_HEAVE_MIN, _I_HEAVE_MAX, _I_PATH_MIN, _I_PATH_MAX, _I_MISMATCH, _I_WARNED) = range(15)
+_N_SHEAVE = 15
 
 
 def sheave_acceleration(velocity, previous_velocity, previous_step):
     """Backward-difference estimate of the sheave acceleration (m/s²) from velocity samples."""
     return (velocity - previous_velocity) / previous_step
+
+
+def heave_rate(heave, heave_1, heave_2, step_1, step_2):
+    """Sheave velocity (m/s, up) at the newest of three heave samples (m, up).
+
+    Second-order backward difference: the slope at ``heave`` (time t) of the parabola
+    through ``heave``, ``heave_1`` (t − step_1) and ``heave_2`` (t − step_1 − step_2),
+    steps in s (exact for quadratic heave). Causal, no half-step lag: for heave
+    A·sin(ωt) with steps H and x = ωH the estimate is A·ω·G·cos(ωt − φ) with
+    G = 1 + x²/3 and φ = x³/4 (leading terms). At 0.15 Hz: G − 1 = 3.0e-5 and
+    φ = 1.2e-5° with 10 ms steps, 7.4e-4 and 0.0015° with 50 ms; at 1 Hz and 50 ms
+    3.2e-2 and 0.42°. (The first-order difference (heave − heave_1)/step_1 would lag by
+    half a step, 0.27° at 0.15 Hz and 10 ms.) The acceleration then estimated from
+    these velocities (:func:`sheave_acceleration`) has the half-step lag it has from
+    velocity samples (0.27° at 0.15 Hz and 10 ms, 1.35° with 50 ms), gain error 2.6e-5
+    and 6.5e-4. It does not smooth: noise in the heave of σ (m) gives velocity noise of
+    about 2.5σ/H, so low-pass a measured heave first.
+    """
+    a, b = step_1, step_2
+    return (heave * (2.0 * a + b) / (a * (a + b)) - heave_1 * (a + b) / (a * b)
+            + heave_2 * a / (b * (a + b)))
 
 
 class TetherCageModel:
@@ -154,6 +203,7 @@ class TetherCageModel:
         self.st[K.S_SINCE_SNAP] = np.inf
         self.host = np.zeros(7)
         self.host[_H_HEAVE] = heave
+        self.sheave = [0.0] * _N_SHEAVE
         K.settle_forces(self.u, self.v, self.el, self.fext, self.mdiag, self.moff, self.prm,
                         self.force, self.tens, self.wk)
         K.advance(0, 0.0, 0.0, 0.0, self.u, self.v, self.a, self.force, self.tens, self.el, self.fext,
@@ -171,31 +221,115 @@ class TetherCageModel:
             return 0.0
         return sheave_acceleration(velocity, self.host[_H_PREV_V], self.host[_H_PREV_STEP])
 
-    def step(self, step_size: float, heave: float, heave_velocity: float,
-             heave_acceleration: float | None = None) -> None:
-        """Advance by ``step_size`` (s) from the sheave state at the start of the step (up, SI)."""
+    def _derived_velocity(self, heave: float) -> float:
+        s = self.sheave
+        if s[_I_SAMPLES] == 0.0:
+            return 0.0
+        if s[_I_SAMPLES] == 1.0:
+            return (heave - s[_I_HEAVE_1]) / s[_I_STEP_1]
+        return heave_rate(heave, s[_I_HEAVE_1], s[_I_HEAVE_2], s[_I_STEP_1], s[_I_STEP_2])
+
+    def _remember(self, heave: float, velocity: float, step_size: float) -> None:
+        """Push the input sample of a step into the sheave-input history."""
+        s = self.sheave
+        s[_I_HEAVE_2], s[_I_STEP_2] = s[_I_HEAVE_1], s[_I_STEP_1]
+        s[_I_HEAVE_1], s[_I_STEP_1], s[_I_VELOCITY_1] = heave, step_size, velocity
+        if s[_I_SAMPLES] < 2.0:
+            s[_I_SAMPLES] += 1.0
+
+    def _restart_check(self, heave: float) -> None:
+        """Start a new velocity-check window at the heave sample ``heave`` (m, up)."""
+        self.sheave[_I_ELAPSED:_I_WARNED] = (0.0, heave, 0.0, heave, heave, 0.0, 0.0, 0.0)
+
+    def _check_velocity(self, heave: float, velocity: float) -> str | None:
+        """Advance the check of the velocity input against the heave input (this step's
+        samples, up); the warning text when a window fails, the first time only."""
+        s = self.sheave
+        if s[_I_WARNED]:
+            return None
+        if s[_I_SAMPLES] == 0.0:
+            self._restart_check(heave)
+            return None
+        path = s[_I_PATH] = s[_I_PATH] + 0.5 * (s[_I_VELOCITY_1] + velocity) * s[_I_STEP_1]
+        s[_I_ELAPSED] += s[_I_STEP_1]
+        mismatch = abs(path - (heave - s[_I_START]))
+        if mismatch > s[_I_MISMATCH]:
+            s[_I_MISMATCH] = mismatch
+        if heave < s[_I_HEAVE_MIN]:
+            s[_I_HEAVE_MIN] = heave
+        elif heave > s[_I_HEAVE_MAX]:
+            s[_I_HEAVE_MAX] = heave
+        if path < s[_I_PATH_MIN]:
+            s[_I_PATH_MIN] = path
+        elif path > s[_I_PATH_MAX]:
+            s[_I_PATH_MAX] = path
+        if s[_I_ELAPSED] < VELOCITY_CHECK_WINDOW * (1.0 - 1e-9):
+            return None
+        elapsed, mismatch = s[_I_ELAPSED], s[_I_MISMATCH]
+        heave_range, path_range = s[_I_HEAVE_MAX] - s[_I_HEAVE_MIN], s[_I_PATH_MAX] - s[_I_PATH_MIN]
+        tolerance = VELOCITY_CHECK_RELATIVE * heave_range + VELOCITY_CHECK_ABSOLUTE
+        self._restart_check(heave)
+        if mismatch <= tolerance:
+            return None
+        s[_I_WARNED] = 1.0
+        return (f"the velocity input disagrees with the heave input: over the last {elapsed:.3g} s "
+                f"ship.heave moved over {heave_range:.3g} m, the time integral of ship.heave_velocity "
+                f"over {path_range:.3g} m (largest difference {mismatch:.3g} m, tolerance {tolerance:.3g} m). "
+                "The tether is driven by the sheave's velocity (and acceleration) only, so with "
+                "ship.heave_velocity unconnected it moves rigidly with the ship and the tension stays "
+                "static. Connect ship.heave_velocity to the sheave's heave velocity (m/s, up) and "
+                "ship.heave to its heave (m, up), or set ship.derive_velocity = true to derive the "
+                "velocity from ship.heave. (Warned once.)")
+
+    def step(self, step_size: float, heave: float, heave_velocity: float | None,
+             heave_acceleration: float | None = None) -> list[tuple[str, str]]:
+        """Advance by ``step_size`` (s) from the sheave state at the start of the step (up, SI).
+
+        ``heave_velocity`` None: derive it from the heave samples (module docstring).
+        Returns the warnings the step raised, as (variable name, text) pairs: the velocity
+        input failing its check against the heave input (``ship.heave_velocity``) and the
+        first Newton failure of the solver (``solver.newton_failures``), each once.
+        """
         for name, value in (("ship.heave", heave), ("ship.heave_velocity", heave_velocity),
                             ("ship.heave_acceleration", heave_acceleration)):
             if value is not None and not math.isfinite(value):
                 raise InputError(name, f"must be finite, got {value!r}")
         if not (step_size > 0.0 and math.isfinite(step_size)):
             raise InputError("step_size", f"must be > 0 and finite, got {step_size!r}")
+        warnings = []
+        if heave_velocity is None:
+            heave_velocity = self._derived_velocity(heave)
+            self._restart_check(heave)
+        else:
+            mismatch = self._check_velocity(heave, heave_velocity)
+            if mismatch:
+                warnings.append(("ship.heave_velocity", mismatch))
         acc = self._acceleration(heave_velocity, heave_acceleration)
         n_sub, dt = self._substeps(step_size)
+        failures = self.st[K.S_NEWTON_FAIL]
         K.advance(n_sub, dt, -heave_velocity, -acc, self.u, self.v, self.a, self.force, self.tens,
                   self.el, self.fext, self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk)
+        if failures == 0.0 and self.st[K.S_NEWTON_FAIL] > 0.0:
+            warnings.append(("solver.newton_failures", (
+                f"the tether solver's Newton iteration reached its limit of {NEWTON_MAX_ITER} iterations "
+                f"in {self.newton_failures} of {n_sub} substeps of {dt:g} s (counted in "
+                "solver.newton_failures); the results may be inaccurate from here: make solver.max_step "
+                f"(now {self.params.max_step:g} s) smaller. (Warned once.)")))
+        self._remember(heave, heave_velocity, step_size)
         h = self.host
         h[_H_TIME] += step_size
         h[_H_PREV_V], h[_H_PREV_STEP], h[_H_HAS_PREV] = heave_velocity, step_size, 1.0
         h[_H_HEAVE] = heave + heave_velocity * step_size + 0.5 * acc * step_size ** 2
         h[_H_VEL] = heave_velocity + acc * step_size
         h[_H_ACC] = acc
+        return warnings
 
     def run(self, step_size: float, heave: np.ndarray, heave_velocity: np.ndarray,
             heave_acceleration: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Drive the model with sampled sheave motion (one sample per step, up, SI).
 
-        Equivalent to calling ``step`` once per sample, but the loop runs compiled. Returns
+        Equivalent to calling ``step`` once per sample, but the loop runs compiled, and
+        without the velocity check (a later ``step`` starts a new check window). Returns
         the outputs after each step (arrays named like the properties of this class, and
         ``time`` at the end of each step).
         """
@@ -227,6 +361,9 @@ class TetherCageModel:
         heave_end = heave + vel * step_size + 0.5 * acc * step_size ** 2
         vel_end = vel + acc * step_size
         h[_H_HEAVE], h[_H_VEL], h[_H_ACC] = heave_end[-1], vel_end[-1], acc[-1]
+        for k in range(max(0, heave.size - 2), heave.size):
+            self._remember(float(heave[k]), float(vel[k]), step_size)
+        self._restart_check(float(heave[-1]))
         u_end = record[:, K.R_U_END]
         return dict(time=t0 + step_size * np.arange(1, heave.size + 1),
                     top_tension=record[:, K.R_TOP], cage_tension=record[:, K.R_CAGE_T],
@@ -298,15 +435,18 @@ class TetherCageModel:
     # ------------------------------------------------------------------- state
     def get_state(self) -> dict[str, np.ndarray]:
         """A deep copy of everything that evolves; ``set_state`` restores it bit for bit."""
-        return {name: getattr(self, name).copy() for name in _STATE_ARRAYS}
+        return {name: np.array(getattr(self, name)) for name in _STATE_ARRAYS}
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
         for name in _STATE_ARRAYS:
             target = getattr(self, name)
             source = np.asarray(state[name])
-            if source.shape != target.shape:
-                raise ParameterError("fmu_state", f"{name} has shape {source.shape}, expected {target.shape}")
-            np.copyto(target, source)
+            if source.shape != np.shape(target):
+                raise ParameterError("fmu_state", f"{name} has shape {source.shape}, expected {np.shape(target)}")
+            if isinstance(target, list):
+                target[:] = source.tolist()
+            else:
+                np.copyto(target, source)
 
     @staticmethod
     def state_to_bytes(state: dict[str, np.ndarray]) -> bytes:

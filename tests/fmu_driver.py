@@ -80,6 +80,18 @@ def close(fmu: FMU2Slave) -> None:
     fmu.freeInstance()
 
 
+def continue_elsewhere(host, fmu: FMU2Slave, state, blob: bytes, params: dict) -> FMU2Slave:
+    """Free ``state`` and close ``fmu``; a new instance "b" (``params``) restored from the
+    serialised state ``blob``."""
+    fmu.freeFMUstate(state)
+    close(fmu)
+    other = host.instance("b", params)
+    restored = other.deSerializeFMUstate(blob)
+    other.setFMUstate(restored)
+    other.freeFMUstate(restored)
+    return other
+
+
 def scenario_run(spec, host):
     fmu = host.instance("run", spec.get("params", {}))
     inputs = np.load(spec["inputs"])
@@ -101,12 +113,7 @@ def scenario_state(spec, host):
     first = host.steps(fmu, inputs[split:], dt, split * dt)
     fmu.setFMUstate(state)
     again = host.steps(fmu, inputs[split:], dt, split * dt)
-    fmu.freeFMUstate(state)
-    close(fmu)
-    other = host.instance("b", spec.get("params", {}))
-    restored = other.deSerializeFMUstate(blob)
-    other.setFMUstate(restored)
-    other.freeFMUstate(restored)
+    other = continue_elsewhere(host, fmu, state, blob, spec.get("params", {}))
     from_blob = host.steps(other, inputs[split:], dt, split * dt)
     close(other)
     return {"rollback_identical": bool(np.array_equal(first, again)),
@@ -229,12 +236,7 @@ def scenario_vessel(spec, host):
     tail = _vessel_steps(host, fmu, tensions[split:], dt, split * dt)
     fmu.setFMUstate(state)
     again = _vessel_steps(host, fmu, tensions[split:], dt, split * dt)
-    fmu.freeFMUstate(state)
-    close(fmu)
-    other = host.instance("b", params)
-    restored = other.deSerializeFMUstate(blob)
-    other.setFMUstate(restored)
-    other.freeFMUstate(restored)
+    other = continue_elsewhere(host, fmu, state, blob, params)
     from_blob = _vessel_steps(host, other, tensions[split:], dt, split * dt)
     close(other)
     np.savez(spec["out"], outputs=np.vstack([head, tail]), names=np.array(VESSEL_OUTPUTS))
@@ -264,11 +266,14 @@ def scenario_vessel_errors(spec, host):
     return result
 
 
-def main() -> int:
+def main(namespace: dict | None = None) -> int:
+    """Run scenario argv[1] with spec argv[2]; ``namespace``: where ``Host`` and the
+    ``scenario_*`` functions are (default this module's; other drivers pass theirs)."""
+    namespace = namespace or globals()
     name, spec_path = sys.argv[1], sys.argv[2]
     spec = json.loads(Path(spec_path).read_text())
-    host = Host(spec["fmu"])
-    result = globals()[f"scenario_{name}"](spec, host)
+    host = namespace["Host"](spec["fmu"])
+    result = namespace[f"scenario_{name}"](spec, host)
     print("RESULT " + json.dumps(result), flush=True)
     return 0
 
