@@ -10,6 +10,7 @@
                       [--no-plots] [--no-progress]     # Vessel.fmu + TetherCage.fmu
     tethersim scenario [SCENARIO.toml] [--set ...] [--coupled]   # print the full scenario
     tethersim vessel-fmu --hull cylinder --radius 5 --draft 10 --output build/fmu/Cylinder.fmu
+    tethersim check FMU [FMU ...]     # compliance report; exit 0 all passed, 1 some failed
 
 Without a scenario file the default scenario is used: the main job (ROPOS at 1730 m in
 an irregular sea, 1200 s; see harness.scenario), or for ``coupled`` the coupled default
@@ -181,6 +182,11 @@ def _command_scenario(args: argparse.Namespace) -> int:
     return 0
 
 
+def _command_check(args: argparse.Namespace) -> int:
+    from harness.compliance import report
+    return report(args.fmus, write=lambda line: print(line, flush=True))
+
+
 def parser() -> argparse.ArgumentParser:
     """The ``tethersim`` argument parser."""
     main_parser = argparse.ArgumentParser(
@@ -253,6 +259,11 @@ def parser() -> argparse.ArgumentParser:
                                  "(capytaine at build time)")
     vessel_fmu.add_arguments(vessel)
     vessel.set_defaults(handler=vessel_fmu.run)
+
+    check = commands.add_parser("check", help="compliance checks of FMUs (fmpy, fmutool, structure, "
+                                "a fresh Python host, a plain C host): one line each")
+    check.add_argument("fmus", nargs="+", type=Path, metavar="FMU", help="the FMUs to check")
+    check.set_defaults(handler=_command_check)
     return main_parser
 
 
