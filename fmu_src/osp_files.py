@@ -10,7 +10,12 @@ the FMUs by ``python -m fmu_src.build``:
   ``harness.coupling.CONNECTIONS``, a fixed-step base step size and TetherCage's
   ``ship.use_acceleration_input = true``;
 * ``TetherVessel.ssp`` — an SSP 1.0 package of the same system (``SystemStructure.ssd`` +
-  both FMUs in ``resources/``).
+  both FMUs in ``resources/``). The initial values are ParameterBindings that all carry
+  one ParameterSet name, :data:`PARAMETER_SET`: ecos (``ecos simulate``) applies the
+  sets of one name to every component, and only when asked (``--parameterSet
+  initialValues``). The base step is in the DefaultExperiment as the OSP annotation
+  ``osp:FixedStepAlgorithm baseStepSize`` (what libcosim's SSP loader reads; ecos takes
+  ``--stepSize`` from its command line and ignores it).
 
 The connections are plain variable connections (not variable-group connections), so a
 host that ignores the OSP-IS metadata still couples the system the same way.
@@ -32,6 +37,10 @@ CONNECTIONS = (("vessel", "aframe.heave", "tether", "ship.heave"),
                ("tether", "tension.top", "vessel", "aframe.tether_tension"))
 GROUPED = {("aframe.heave_velocity", "ship.heave_velocity"), ("tension.top", "aframe.tether_tension")}
 INITIAL_VALUES = {"tether": {"ship.use_acceleration_input": ("Boolean", "true")}}
+# The ParameterSet name of every component's initial values in the SSD: one name for the
+# system, since ecos groups the sets by name and applies one name (``--parameterSet``).
+PARAMETER_SET = "initialValues"
+OSP_SSP_NS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 
 # name: (kg, m, s) exponents
 UNITS = {"N": (1, 1, -2), "m": (0, 1, 0), "m/s": (0, 1, -1), "m/s2": (0, 1, -2)}
@@ -102,7 +111,12 @@ def system_structure(step: float = BASE_STEP, source_dir: str | None = None, gro
 """
 
 
-def ssd(step: float = BASE_STEP, stop: float = 600.0) -> str:
+def ssd(step: float = BASE_STEP, stop: float = 600.0, initial_values: dict | None = None) -> str:
+    """SystemStructure.ssd text. ``initial_values``: {instance: {variable: (SSP type name
+    "Real" | "Integer" | "Boolean" | "String", value text)}} (default
+    :data:`INITIAL_VALUES`), written as each component's ParameterBinding in the
+    ParameterSet :data:`PARAMETER_SET`."""
+    initial_values = INITIAL_VALUES if initial_values is None else initial_values
     kinds = {}
     for a, va, b, vb in CONNECTIONS:
         kinds.setdefault(a, []).append((va, "output"))
@@ -112,7 +126,7 @@ def ssd(step: float = BASE_STEP, stop: float = 600.0) -> str:
         conns = "\n".join(f'          <ssd:Connector name="{n}" kind="{k}"><ssc:Real/></ssd:Connector>'
                           for n, k in kinds[instance])
         params = ""
-        values = INITIAL_VALUES.get(instance, {})
+        values = initial_values.get(instance, {})
         if values:
             plist = "\n".join(f'                  <ssv:Parameter name="{n}"><ssv:{kind} value="{v}"/></ssv:Parameter>'
                               for n, (kind, v) in values.items())
@@ -120,7 +134,7 @@ def ssd(step: float = BASE_STEP, stop: float = 600.0) -> str:
         <ssd:ParameterBindings>
           <ssd:ParameterBinding>
             <ssd:ParameterValues>
-              <ssv:ParameterSet version="1.0" name="{instance}_parameters">
+              <ssv:ParameterSet version="1.0" name="{PARAMETER_SET}">
                 <ssv:Parameters>
 {plist}
                 </ssv:Parameters>
@@ -140,6 +154,7 @@ def ssd(step: float = BASE_STEP, stop: float = 600.0) -> str:
 <ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
     xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
     xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    xmlns:osp="{OSP_SSP_NS}"
     version="1.0" name="TetherVessel">
   <ssd:System name="TetherVessel">
     <ssd:Elements>
@@ -149,7 +164,15 @@ def ssd(step: float = BASE_STEP, stop: float = 600.0) -> str:
 {links}
     </ssd:Connections>
   </ssd:System>
-  <ssd:DefaultExperiment startTime="0.0" stopTime="{stop!r}"/>
+  <ssd:DefaultExperiment startTime="0.0" stopTime="{stop!r}">
+    <ssd:Annotations>
+      <ssc:Annotation type="com.opensimulationplatform">
+        <osp:Algorithm>
+          <osp:FixedStepAlgorithm baseStepSize="{step!r}"/>
+        </osp:Algorithm>
+      </ssc:Annotation>
+    </ssd:Annotations>
+  </ssd:DefaultExperiment>
 </ssd:SystemStructureDescription>
 """
 
@@ -166,11 +189,19 @@ def write_osp_files(dest: Path, step: float = BASE_STEP) -> list[Path]:
     path = dest / "OspSystemStructure.xml"
     path.write_text(system_structure(step))
     written.append(path)
-    ssp, tmp = dest / "TetherVessel.ssp", dest / "TetherVessel.ssp.part"
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
-        z.writestr("SystemStructure.ssd", ssd(step))
-        for fmu in INSTANCES.values():
-            z.write(dest / f"{fmu}.fmu", f"resources/{fmu}.fmu")
-    tmp.replace(ssp)
-    written.append(ssp)
+    written.append(write_ssp(dest / "TetherVessel.ssp", dest, step))
     return written
+
+
+def write_ssp(path: Path, fmu_dir: Path, step: float = BASE_STEP, stop: float = 600.0,
+              initial_values: dict | None = None) -> Path:
+    """Write the SSP package ``path`` (atomically): :func:`ssd` + ``fmu_dir``'s Vessel.fmu
+    and TetherCage.fmu in ``resources/``. Returns ``path``."""
+    path, fmu_dir = Path(path), Path(fmu_dir)
+    tmp = path.with_name(path.name + ".part")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("SystemStructure.ssd", ssd(step, stop, initial_values))
+        for fmu in INSTANCES.values():
+            z.write(fmu_dir / f"{fmu}.fmu", f"resources/{fmu}.fmu")
+    tmp.replace(path)
+    return path
