@@ -1,6 +1,6 @@
 """Coupled-run speed (issue 5): 1 h of the default case — default ship (Vessel.fmu) +
 ROPOS at 1730 m (TetherCage.fmu), JONSWAP Hs 3 m, Tp 9 s, head seas, soft moorings — at
-the 50 ms communication step, for each master of harness.coupling. Goal: the default
+the 50 ms communication step, for each master of harness.runs.coupling. Goal: the default
 master (Gauss–Seidel with the sheave path) ≥ 50× real time.
 
 Each master runs in a fresh process (pythonfmu FMUs run in the host's interpreter); the
@@ -25,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.coupled_scenario import load_coupled_scenario  # noqa: E402
+from harness.inputs.coupled_scenario import load_coupled_scenario  # noqa: E402
 from vessel_benchmark import fmu_run  # noqa: E402
 
 DEFAULT_CASE = load_coupled_scenario()

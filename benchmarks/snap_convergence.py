@@ -15,9 +15,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.signals import ramp_in, regular_wave  # noqa: E402
-from models.tether_model import TetherCageModel  # noqa: E402
-from models.tether_params import TetherCageParameters  # noqa: E402
+from harness.inputs.signals import ramp_in, regular_wave  # noqa: E402
+from models.tether.tether_model import TetherCageModel  # noqa: E402
+from models.tether.tether_params import TetherCageParameters  # noqa: E402
 
 CASES = [(25, 0.01), (50, 0.01), (50, 0.005), (100, 0.005), (100, 0.0025), (200, 0.0025), (200, 0.00125)]
 

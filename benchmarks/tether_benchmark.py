@@ -23,9 +23,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from harness.signals import irregular_sea, ramp_in, scale_to  # noqa: E402
-from models.tether_model import TetherCageModel  # noqa: E402
-from models.tether_params import TetherCageParameters  # noqa: E402
+from harness.inputs.signals import irregular_sea, ramp_in, scale_to  # noqa: E402
+from models.tether.tether_model import TetherCageModel  # noqa: E402
+from models.tether.tether_params import TetherCageParameters  # noqa: E402
 
 DT = 0.01
 

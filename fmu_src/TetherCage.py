@@ -1,7 +1,7 @@
-"""TetherCage: FMI 2.0 co-simulation slave over models.tether_model.TetherCageModel.
+"""TetherCage: FMI 2.0 co-simulation slave over models.tether.tether_model.TetherCageModel.
 
 Heave positive UP, tensions positive in tension, SI units. The physics and its
-conventions are documented in ``models/tether_model.py``; this file only maps FMI
+conventions are documented in ``models/tether/tether_model.py``; this file only maps FMI
 variables onto it. The model is (re)built at fmi2ExitInitializationMode from the
 parameter values the host has set. The warnings of its ``step`` (a velocity input that
 disagrees with the heave input, the first Newton failure of the solver; each once) are
@@ -19,8 +19,8 @@ from pythonfmu.enums import Fmi2Status
 # hence the alias.
 from fmu_src.slave_support import ProjectSlave as Fmi2Slave
 from models.errors import ModelInputError
-from models.tether_model import TetherCageModel
-from models.tether_params import TetherCageParameters
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 
 _HEAVE, _VELOCITY, _ACCELERATION = range(3)
 

@@ -56,10 +56,9 @@ SUPPORT = ["fmu_src/__init__.py", "fmu_src/slave_support.py"]
 
 FMUS = {
     "TetherCage": dict(script="fmu_src/TetherCage.py",
-                       modules=["models/__init__.py", "models/jit.py", "models/errors.py",
-                                "models/parameter_fields.py", "models/tether_params.py", "models/tether_layout.py",
-                                "models/cage_wake.py", "models/tether_kernel.py",
-                                "models/tether_model.py"]),
+                       modules=["models/__init__.py", "models/jit.py", "models/errors.py", "models/parameter_fields.py"]
+                       + [f"models/tether/{m}.py" for m in (
+                           "__init__", "tether_params", "tether_layout", "cage_wake", "tether_kernel", "tether_model")]),
     "Vessel": dict(script="fmu_src/Vessel.py",
                    modules=["models/__init__.py", "models/errors.py", "models/jit.py", "models/parameter_fields.py"]
                    + [f"models/vessel/{m}.py" for m in (

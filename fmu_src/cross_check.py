@@ -39,10 +39,10 @@ from fmpy import __version__ as fmpy_version
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.util import read_csv
 
-from harness.fmu_runner import forget_resources
-from harness.signals import ShipMotion, ramp_in, regular_wave
+from harness.runs.fmu_runner import forget_resources
+from harness.inputs.signals import ShipMotion, ramp_in, regular_wave
 
-START_TIME, STOP_TIME = 0.0, 20.0  # the signals of harness.signals start at 0
+START_TIME, STOP_TIME = 0.0, 20.0  # the signals of harness.inputs.signals start at 0
 REL_TOL = 1e-4  # the rules' example; the FMUs are fixed-step and ignore it
 PLATFORM = "fmus/2.0/cs/linux64"
 TOOL = "tethersim"
@@ -53,7 +53,7 @@ PULL, PULL_SWING = 87e3, 10e3         # N: Vessel's mean tether pull and its amp
 
 
 def _faded_wave(amplitude: float, step: float) -> ShipMotion:
-    """harness.signals' regular wave of ``amplitude`` over [0, STOP_TIME], faded in."""
+    """harness.inputs.signals' regular wave of ``amplitude`` over [0, STOP_TIME], faded in."""
     return ramp_in(regular_wave(amplitude, PERIOD, STOP_TIME, step), RAMP)
 
 

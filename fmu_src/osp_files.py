@@ -7,7 +7,7 @@ the FMUs by ``python -m fmu_src.build``:
   ``LinearVelocity`` (the sheave's heave velocity), plus the sheave's position;
 * ``OspSystemStructure.xml`` — the coupled system for libcosim (``cosim`` /
   libcosimpy ``CosimExecution.from_osp_config_file``): the four one-to-one connections of
-  ``harness.coupling.CONNECTIONS``, a fixed-step base step size and TetherCage's
+  ``harness.runs.coupling.CONNECTIONS``, a fixed-step base step size and TetherCage's
   ``ship.use_acceleration_input = true``;
 * ``TetherVessel.ssp`` — an SSP 1.0 package of the same system (``SystemStructure.ssd`` +
   both FMUs in ``resources/``). The initial values are ParameterBindings that all carry
@@ -30,7 +30,7 @@ MD_NS = "https://open-simulation-platform.com/OspModelDescription/1.0.0"
 SS_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 BASE_STEP = 0.02
 INSTANCES = {"vessel": "Vessel", "tether": "TetherCage"}
-# (from instance, variable, to instance, variable): harness.coupling.CONNECTIONS
+# (from instance, variable, to instance, variable): harness.runs.coupling.CONNECTIONS
 CONNECTIONS = (("vessel", "aframe.heave", "tether", "ship.heave"),
                ("vessel", "aframe.heave_velocity", "tether", "ship.heave_velocity"),
                ("vessel", "aframe.heave_acceleration", "tether", "ship.heave_acceleration"),

@@ -2,7 +2,7 @@
 
 ``harness.run(...)`` runs a scenario (see :mod:`harness.api` for the example),
 ``harness.run_coupled(...)`` a coupled Vessel.fmu + TetherCage.fmu scenario
-(:mod:`harness.coupled_job`); the heavier modules (fmpy, matplotlib) load only when
+(:mod:`harness.runs.coupled_job`); the heavier modules (fmpy, matplotlib) load only when
 one is first used.
 """
 
@@ -14,6 +14,6 @@ def __getattr__(name: str):
         from harness import api
         return getattr(api, name)
     if name in ("run_coupled", "CoupledResult"):
-        from harness import coupled_job
+        from harness.runs import coupled_job
         return getattr(coupled_job, name)
     raise AttributeError(f"module 'harness' has no attribute {name!r}")

@@ -16,9 +16,9 @@ Example::
     result = harness.run(overrides={"run.duration": 300.0}, write=False)
     cage_heave = result["cage.heave"]              # m, from static equilibrium
     top_tension = result["tension.top"]            # N
-    transfer = result.report.spectral.transfer     # harness.analysis.TransferFunction
+    transfer = result.report.spectral.transfer     # harness.analyses.analysis.TransferFunction
 
-Scenario keys and defaults: :mod:`harness.scenario` (``tethersim scenario`` prints them).
+Scenario keys and defaults: :mod:`harness.inputs.scenario` (``tethersim scenario`` prints them).
 """
 
 from __future__ import annotations
@@ -30,12 +30,12 @@ from typing import Mapping
 
 import numpy as np
 
-from harness import plots as figures
-from harness.fmu_runner import DEFAULT_FMU, Trajectory, simulate
-from harness.report import Report, analyse
-from harness.results import write_run_folder
-from harness.scenario import Scenario, load_scenario
-from harness.ship_input import ship_motion
+from harness.analyses import plots as figures
+from harness.runs.fmu_runner import DEFAULT_FMU, Trajectory, simulate
+from harness.analyses.report import Report, analyse
+from harness.runs.results import write_run_folder
+from harness.inputs.scenario import Scenario, load_scenario
+from harness.inputs.ship_input import ship_motion
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,9 +13,9 @@
     tethersim check FMU [FMU ...]     # compliance report; exit 0 all passed, 1 some failed
 
 Without a scenario file the default scenario is used: the main job (ROPOS at 1730 m in
-an irregular sea, 1200 s; see harness.scenario), or for ``coupled`` the coupled default
+an irregular sea, 1200 s; see harness.inputs.scenario), or for ``coupled`` the coupled default
 case (default ship + ROPOS at 1730 m, JONSWAP Hs 3 m, Tp 9 s, Gauss-Seidel at 50 ms, 1 h;
-see harness.coupled_scenario).  Bad scenarios, records or
+see harness.inputs.coupled_scenario).  Bad scenarios, records or
 parameters give one line on stderr naming the file, line or key, and exit code 2.
 """
 
@@ -28,9 +28,9 @@ import tempfile
 import textwrap
 from pathlib import Path
 
-from harness.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, FmuError
-from harness.scenario import MAIN_JOB_NOTE, ScenarioBase, ScenarioError, load_scenario
-from harness.signals import SignalFileError
+from harness.runs.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, FmuError
+from harness.inputs.scenario import MAIN_JOB_NOTE, ScenarioBase, ScenarioError, load_scenario
+from harness.inputs.signals import SignalFileError
 
 USER_ERRORS = (ScenarioError, SignalFileError, FmuError)
 """Errors caused by the user's files or values: reported in one line, exit code 2."""
@@ -62,7 +62,7 @@ def _load(args: argparse.Namespace, duration: float | None = None, coupled: bool
           ) -> ScenarioBase:
     extra = [f"run.duration={duration!r}"] if duration is not None else []
     if coupled:
-        from harness.coupled_scenario import load_coupled_scenario
+        from harness.inputs.coupled_scenario import load_coupled_scenario
         return load_coupled_scenario(args.scenario, args.overrides + extra)
     return load_scenario(args.scenario, args.overrides + extra)
 
@@ -73,7 +73,7 @@ def _progress(args: argparse.Namespace) -> bool | None:
 
 def _record(text: str):
     """``L=FILE`` → calibration_job.Record (argparse type)."""
-    from harness.calibration_job import Record
+    from harness.calibration.job import Record
     length, sep, path = text.partition("=")
     try:
         value = float(length)
@@ -101,7 +101,7 @@ def _command_run(args: argparse.Namespace) -> int:
 
 
 def _command_coupled(args: argparse.Namespace) -> int:
-    from harness.coupled_job import run_coupled
+    from harness.runs.coupled_job import run_coupled
     result = run_coupled(_load(args, args.duration, coupled=True), output=args.output,
                          vessel_fmu=args.vessel_fmu, tether_fmu=args.fmu,
                          plots=not args.plots_off, progress=_progress(args))
@@ -119,7 +119,7 @@ def _command_coupled(args: argparse.Namespace) -> int:
 
 
 def _command_sensitivity(args: argparse.Namespace) -> int:
-    from harness.sensitivity import sensitivity, write_sensitivity
+    from harness.analyses.sensitivity import sensitivity, write_sensitivity
     scenario = _load(args, args.duration)
     result = sensitivity(scenario, fraction=args.fraction, fmu=args.fmu,
                          progress=_progress(args))
@@ -134,7 +134,7 @@ def _command_sensitivity(args: argparse.Namespace) -> int:
 
 
 def _command_calibrate(args: argparse.Namespace) -> int:
-    from harness import calibration_job as job
+    from harness.calibration import job
     scenario = _load(args)
     folder = args.output or scenario.output_folder.with_name("calibration")
     records = true_values = None
@@ -173,7 +173,7 @@ def _command_scenario(args: argparse.Namespace) -> int:
     if args.scenario is not None:
         note = str(args.scenario)
     elif args.coupled:
-        from harness.coupled_scenario import COUPLED_NOTE as note
+        from harness.inputs.coupled_scenario import COUPLED_NOTE as note
     else:
         note = MAIN_JOB_NOTE
     scenario = _load(args, coupled=args.coupled)

@@ -19,7 +19,7 @@ Each FMU goes through, in this order:
   every Real output stay finite, and every module of a package the FMU bundles come
   from the FMU (not from the host's ``sys.path``).
 * ``c-host`` — load, run and unload in a plain C host with a bare environment
-  (:func:`harness.c_host.run_fmu_alone`).
+  (:func:`harness.runs.c_host.run_fmu_alone`).
 
 :func:`check_fmus` yields one :class:`CheckResult` per check and FMU as it finishes;
 :func:`report` prints them and a summary line and returns the command's exit code.
@@ -392,7 +392,7 @@ def check_fmpy_host(fmu: Path) -> Outcome:
 def check_c_host(fmu: Path) -> Outcome:
     import numpy as np
 
-    from harness.c_host import run_fmu_alone
+    from harness.runs.c_host import run_fmu_alone
     run = run_fmu_alone(fmu, stop_time=C_HOST_STOP_TIME)
     if run.returncode != 0:
         return "FAIL", f"the C host {_exit_text(run.returncode)}: {_last_lines(run.log)}"

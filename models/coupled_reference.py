@@ -1,7 +1,7 @@
 """Monolithic reference for the two-body system vessel + tether + cage (issue 5).
 
 The same classes the FMUs wrap, :class:`~models.vessel.vessel_model.VesselModel` and
-:class:`~models.tether_model.TetherCageModel`, advanced together in one loop with one
+:class:`~models.tether.tether_model.TetherCageModel`, advanced together in one loop with one
 time step ``h`` and **no splitting**: each step solves both subsystems' step equations
 *simultaneously*, with the one interface unknown (the tension the tether puts on the
 sheave) eliminated by a Schur-complement style scalar root solve. It measures what a
@@ -29,7 +29,7 @@ the tether hangs in static equilibrium from the sheave and its static top tensio
 the vessel's initial-equilibrium tension.
 
 This is not an FMU and needs no FMI: it is the independent, in-process reference the
-co-simulation masters of :mod:`harness.coupling` are measured against.
+co-simulation masters of :mod:`harness.runs.coupling` are measured against.
 """
 from __future__ import annotations
 
@@ -38,8 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models.tether_model import TetherCageModel
-from models.tether_params import TetherCageParameters
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 from models.vessel.hydrodb import HydroDatabase
 from models.vessel.vessel_model import VesselModel
 from models.vessel.vessel_params import VesselParameters

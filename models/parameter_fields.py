@@ -1,5 +1,5 @@
 """Parameter dataclasses whose fields carry their FMI structured name, SI unit,
-description and range checks as metadata (models.tether_params, models.vessel.vessel_params).
+description and range checks as metadata (models.tether.tether_params, models.vessel.vessel_params).
 
 :func:`parameter` declares a field; :func:`check_fields` runs the per-field checks
 (raising :class:`~models.errors.ParameterError` naming the structured name);

@@ -2,10 +2,10 @@
 ``python coupling_driver.py SCENARIO SPEC.json``; prints one ``RESULT {json}`` line and
 writes arrays to ``spec["out"]`` (.npz).
 
-Scenarios: ``harness`` (harness.coupling masters, each of ``spec["masters"]``),
+Scenarios: ``harness`` (harness.runs.coupling masters, each of ``spec["masters"]``),
 ``failure`` (each master with ``spec``'s parameters, expected to fail: its FmuError),
 ``libcosim`` (build/fmu/OspSystemStructure.xml in libcosimpy: portable_driver.py's),
-``fmpy_ssp`` (fmpy on the .ssp). Only ``harness.coupling`` of the project is imported (it imports fmpy only),
+``fmpy_ssp`` (fmpy on the .ssp). Only ``harness.runs.coupling`` of the project is imported (it imports fmpy only),
 so the FMUs run their bundled ``models``.
 """
 from __future__ import annotations
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from harness import coupling  # noqa: E402
+from harness.runs import coupling  # noqa: E402
 from portable_driver import scenario_libcosim  # noqa: E402,F401  (libcosim: no project code needed)
 
 
@@ -65,7 +65,7 @@ def scenario_fmpy_ssp(spec):
 def scenario_failure(spec):
     """Each master of ``spec["masters"]`` with parameters an FMU rejects: the FmuError's
     message, per master (and that the host went on to the next)."""
-    from harness.fmu_runner import FmuError
+    from harness.runs.fmu_runner import FmuError
     result = {}
     for master in spec["masters"]:
         try:

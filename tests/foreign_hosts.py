@@ -50,7 +50,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.c_host import bare_environment
+from harness.runs.c_host import bare_environment
 
 BARE_PATH = bare_environment()["PATH"]
 ECOS_FAILURE = re.compile(r"\] (fmi2Error|fmi2Fatal) ")

@@ -9,7 +9,7 @@ install, no checkout on ``sys.path``) as well as in the project's.
 Scenarios:
   ``alone``    the FMUs of ``spec["fmus"]`` loaded together, each run alone, unloaded
   ``coupled``  Vessel + TetherCage in one process, the harness's Gauss–Seidel master with
-               the sheave's end-of-step state (harness.coupling, tether_input="end"),
+               the sheave's end-of-step state (harness.runs.coupling, tether_input="end"),
                instantiated in the order ``spec["order"]``
   ``libcosim`` libcosim runs the OspSystemStructure.xml ``spec["config"]``
 """
@@ -80,7 +80,7 @@ def scenario_alone(spec):
 
 
 def scenario_coupled(spec):
-    """harness.coupling's Gauss–Seidel master, vessel first, tether_input="end": the same
+    """harness.runs.coupling's Gauss–Seidel master, vessel first, tether_input="end": the same
     FMI calls in the same order (tether initialised first, the vessel under its static
     tension)."""
     made = {}

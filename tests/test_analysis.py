@@ -1,4 +1,4 @@
-"""Tests of harness.analysis on signals with known answers."""
+"""Tests of harness.analyses.analysis on signals with known answers."""
 
 import math
 
@@ -7,7 +7,8 @@ import pytest
 from scipy import signal
 from scipy.optimize import brentq
 
-from harness import analysis, calibration
+from harness.analyses import analysis
+from harness.calibration import estimates as calibration
 
 STATIC = 40.0e3  # N, cage in-water weight order (ROPOS 43 kN)
 LENGTH = 1730.0  # m, the paper's validation depth

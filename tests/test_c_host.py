@@ -1,4 +1,4 @@
-"""Our FMUs in a plain C host (harness/c_host.c: dlopen RTLD_LOCAL, no Python in the
+"""Our FMUs in a plain C host (harness/runs/c_host.c: dlopen RTLD_LOCAL, no Python in the
 process) started with a bare environment — no LD_PRELOAD, PYTHONPATH, PYTHONHOME or
 venv on PATH (issue 10). The FMU's entry library (fmu_src/status_shim.c) must bring the
 Python runtime itself: the build's interpreter by default, $TETHERSIM_PYTHON when set,
@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from harness.c_host import bare_environment, run_coupled, run_fmu_alone
+from harness.runs.c_host import bare_environment, run_coupled, run_fmu_alone
 
 STATIC_TENSION = 25.4 * 1730.0 + 43200.0      # W L + W_CG of the default ROPOS system [N]
 RUNS = 10

@@ -1,4 +1,4 @@
-"""Tests of harness.calibration: recovery of known coefficients from synthetic records."""
+"""Tests of harness.calibration.estimates: recovery of known coefficients from synthetic records."""
 
 import math
 
@@ -7,8 +7,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from harness import calibration
-from harness.calibration import Estimate
+from harness.calibration import estimates as calibration
+from harness.calibration.estimates import Estimate
 
 # ROPOS, Table 1 of the paper
 W_TETHER = 25.4  # N/m

@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import calibration_job as job
-from harness.calibration import Estimate, StaticWeights
-from harness.fmu_runner import DEFAULT_FMU, FmuSession
-from harness.results import read_timeseries
-from harness.scenario import load_scenario
+from harness.calibration import job
+from harness.calibration.estimates import Estimate, StaticWeights
+from harness.runs.fmu_runner import DEFAULT_FMU, FmuSession
+from harness.runs.results import read_timeseries
+from harness.inputs.scenario import load_scenario
 
 pytestmark = pytest.mark.usefixtures("tethercage_fmu")  # built and fresh (conftest)
 TETHERSIM = Path(sys.executable).parent / "tethersim"
@@ -113,7 +113,7 @@ def test_synthetic_calibration_recovers_the_coefficients(tmp_path):
     for symbol in ("W", "W_CG", "M_CG", "CV_CG", "EA (echo spacing)",
                    "EA (harmonic spacing)", "c (harmonic spacing)", "c (echo spacing)"):
         assert estimates[symbol]["inside"], (symbol, estimates[symbol])
-    # echoes timed through the cage's reflection (harness.calibration_job): the peaks of
+    # echoes timed through the cage's reflection (harness.calibration.job): the peaks of
     # the jerk alone came out 0.5 % high; the interval holds the termination model's
     # systematic uncertainty and stays within ±0.5 %
     echo = estimates["c (echo spacing)"]

@@ -48,7 +48,7 @@ def test_the_built_fmus_pass_every_check(tethercage_fmu, tmp_path):
 
 
 def test_a_copy_without_a_bundled_module_fails_naming_it(tethercage_fmu, tmp_path):
-    module = bundled(tethercage_fmu, "models/tether_kernel.py")
+    module = bundled(tethercage_fmu, "models/tether/tether_kernel.py")
     broken = copy_without(tethercage_fmu, tmp_path / "TetherCage.fmu", module)
     done = tethersim_check(broken, cwd=tmp_path)
     assert done.returncode == 1, done.stdout + done.stderr

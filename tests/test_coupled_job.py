@@ -1,7 +1,7 @@
 """``tethersim coupled`` and ``harness.run_coupled`` (issue 5, CLI and output): coupled
 scenarios (keys, defaults, overrides, errors naming file, line and key), a short coupled
 run through the CLI in a fresh process and its results folder, atomic writing, and the
-harness run against a direct harness.coupling master call."""
+harness run against a direct harness.runs.coupling master call."""
 from __future__ import annotations
 
 import json
@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from conftest import built_fmu
-from harness import coupling
-from harness.coupled_job import SIGNALS, run_coupled
-from harness.coupled_scenario import COUPLED_DEFAULTS, SETTINGS, load_coupled_scenario
-from harness.results import read_timeseries
-from harness.scenario import PARAMETERS, ScenarioError
+from harness.runs import coupling
+from harness.runs.coupled_job import SIGNALS, run_coupled
+from harness.inputs.coupled_scenario import COUPLED_DEFAULTS, SETTINGS, load_coupled_scenario
+from harness.runs.results import read_timeseries
+from harness.inputs.scenario import PARAMETERS, ScenarioError
 from test_scenario import write
 
 TETHERSIM = Path(sys.executable).parent / "tethersim"
@@ -203,7 +203,7 @@ def test_harness_run_equals_a_direct_master_call(fmus):
 
 
 def test_a_failing_run_leaves_the_previous_folder(fmus, tmp_path, monkeypatch):
-    from harness import coupled_job
+    from harness.runs import coupled_job
 
     target = tmp_path / "out"
     target.mkdir()

@@ -15,7 +15,7 @@ from fmpy import read_model_description
 
 from conftest import FMU_DIR, built_fmu, run_in_fresh_host
 from fmu_src.osp_files import CONNECTIONS, INSTANCES, MD_NS, PORTS, SS_NS, system_structure, write_osp_files
-from harness import coupling
+from harness.runs import coupling
 from models.coupled_reference import MonolithicReference
 from test_coupling_reference import rel_rms_difference, rms_dynamic, vessel_setup
 

@@ -14,7 +14,7 @@ import pytest
 
 from conftest import built_fmu, run_in_fresh_host
 from harness import run as run_tethercage
-from harness.coupled_scenario import load_coupled_scenario
+from harness.inputs.coupled_scenario import load_coupled_scenario
 from models.coupled_reference import MonolithicReference
 from models.parameter_fields import with_structured_names
 from models.vessel.hydrodb import HydroDatabase
@@ -25,7 +25,7 @@ from models.vessel.vessel_params import DATABASE_FILE, hull_defaults, hull_membe
 DRIVER = Path(__file__).with_name("coupling_driver.py")
 DEFAULT_CASE = load_coupled_scenario()
 SEA = DEFAULT_CASE.vessel_parameters
-"""Case 1 sea state and soft moorings: the coupled default case's (harness.coupled_scenario)."""
+"""Case 1 sea state and soft moorings: the coupled default case's (harness.inputs.coupled_scenario)."""
 DT, DURATION, REF_STEP = DEFAULT_CASE.step, 60.0, 0.01
 EVERY = int(round(DT / REF_STEP))
 MASTERS = ["gauss_seidel:path", "jacobi", "iterative"]

@@ -11,8 +11,8 @@ from fmpy.util import read_csv, read_ref_opt_file
 
 from conftest import built_fmu
 from fmu_src.cross_check import MODELS, write_cross_check_tree
-from harness.fmu_runner import FmuSession
-from harness.signals import ShipMotion
+from harness.runs.fmu_runner import FmuSession
+from harness.inputs.signals import ShipMotion
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,7 @@ themselves there (fmu_src/status_shim.c).
 
 ecos's ``simulate`` is a fixed-step Jacobi master: every FMU steps from the values
 exchanged at the start of the step, the outputs are then passed on. That is
-``harness.coupling.run_jacobi`` (and libcosim's fixed-step algorithm, tests/test_coupling.py),
+``harness.runs.coupling.run_jacobi`` (and libcosim's fixed-step algorithm, tests/test_coupling.py),
 with the same consistent start: ecos reads TetherCage's static ``tension.top`` and hands it
 to the Vessel in initialisation mode. The same FMUs get the same doubles, so the runs may
 differ only by round-off — ecos sums its time step by step (t += dt) where the harness
@@ -69,7 +69,7 @@ def ssp_step(ssp: Path) -> float:
 
 
 def harness_jacobi(fmus, step, vessel_params, tmp_path_factory, name):
-    """harness.coupling.run_jacobi in a fresh process: (summary, arrays)."""
+    """harness.runs.coupling.run_jacobi in a fresh process: (summary, arrays)."""
     work = tmp_path_factory.mktemp(name)
     spec = {"vessel": fmus["vessel"], "tether": fmus["tether"], "duration": DURATION, "dt": step,
             "vessel_params": vessel_params, "masters": ["jacobi"], "out": str(work / "out.npz")}

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from conftest import run_in_fresh_host
-from harness.signals import ramp_in, regular_wave
-from models.tether_model import TetherCageModel
-from models.tether_params import TetherCageParameters
+from harness.inputs.signals import ramp_in, regular_wave
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 
 DT = 0.01
 

@@ -15,7 +15,7 @@ import pytest
 from conftest import run_in_fresh_host
 from fmu_src.build import build
 from harness import run as run_tethercage
-from harness.signals import irregular_sea, ramp_in, regular_wave
+from harness.inputs.signals import irregular_sea, ramp_in, regular_wave
 
 DRIVER = Path(__file__).with_name("heave_only_driver.py")
 DT = 0.01

@@ -94,7 +94,7 @@ def harness_runs(fmus, tmp_path_factory):
 def test_both_fmus_in_one_clean_process_in_either_load_order_equal_the_harness(order, clean, fmus,
                                                                                harness_runs,
                                                                                tmp_path_factory):
-    """Same FMUs, same FMI calls in the same order as harness.coupling's Gauss–Seidel
+    """Same FMUs, same FMI calls in the same order as harness.runs.coupling's Gauss–Seidel
     master: the tension agrees to 1e-9 relative (measured: bit for bit)."""
     python, env = clean
     spec = {**fmus, "order": order, "duration": DURATION, "dt": DT, "vessel_params": WAVES}

@@ -1,12 +1,12 @@
-"""Tests of harness.results: atomic results folders and the time-series CSV format."""
+"""Tests of harness.runs.results: atomic results folders and the time-series CSV format."""
 
 import os
 
 import numpy as np
 import pytest
 
-from harness.results import atomic_folder, read_timeseries, write_timeseries
-from harness.signals import SignalFileError
+from harness.runs.results import atomic_folder, read_timeseries, write_timeseries
+from harness.inputs.signals import SignalFileError
 
 
 class Interrupted(Exception):

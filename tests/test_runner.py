@@ -1,17 +1,17 @@
-"""Tests of harness.fmu_runner: the fmpy loop against the model it wraps, and errors."""
+"""Tests of harness.runs.fmu_runner: the fmpy loop against the model it wraps, and errors."""
 
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from harness.fmu_runner import FmuError, FmuSession, simulate
-from harness.report import analyse, static_tensions
-from harness.scenario import load_scenario
-from harness.ship_input import ship_motion
-from models.tether_model import TetherCageModel
+from harness.runs.fmu_runner import FmuError, FmuSession, simulate
+from harness.analyses.report import analyse, static_tensions
+from harness.inputs.scenario import load_scenario
+from harness.inputs.ship_input import ship_motion
+from models.tether.tether_model import TetherCageModel
 from models.parameter_fields import field_names
-from models.tether_params import TetherCageParameters
+from models.tether.tether_params import TetherCageParameters
 
 pytestmark = pytest.mark.usefixtures("tethercage_fmu")  # built and fresh (conftest)
 

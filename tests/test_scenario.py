@@ -1,15 +1,15 @@
-"""Tests of harness.scenario (TOML scenarios, overrides) and harness.ship_input."""
+"""Tests of harness.inputs.scenario (TOML scenarios, overrides) and harness.inputs.ship_input."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from harness import signals
-from harness.scenario import PARAMETERS, ScenarioError, load_scenario, parse_override
-from harness.ship_input import read_rao_table, ship_motion
-from harness.signals import SignalFileError
-from models.tether_params import TetherCageParameters
+from harness.inputs import signals
+from harness.inputs.scenario import PARAMETERS, ScenarioError, load_scenario, parse_override
+from harness.inputs.ship_input import read_rao_table, ship_motion
+from harness.inputs.signals import SignalFileError
+from models.tether.tether_params import TetherCageParameters
 
 
 def write(tmp_path, text, name="case.toml"):

@@ -1,4 +1,4 @@
-"""Tests of harness.signals: readers, integration/differentiation, synthetic seas."""
+"""Tests of harness.inputs.signals: readers, integration/differentiation, synthetic seas."""
 
 import math
 from pathlib import Path
@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness import signals
-from harness.signals import RAOTable, ShipMotion, SignalFileError, read_record
+from harness.inputs import signals
+from harness.inputs.signals import RAOTable, ShipMotion, SignalFileError, read_record
 
 OMEGA = 2.0 * math.pi * 0.15  # rad/s, the paper's excitation peak
 
@@ -267,7 +267,7 @@ def test_irregular_sea_statistics_over_long_records():
     heights = np.array([m.significant_height for m in realised])
     assert np.all(np.abs(heights / hs - 1.0) < 4.0 * sigma)
     assert abs(heights.mean() / hs - 1.0) < 4.0 * sigma / math.sqrt(len(heights))
-    from harness.analysis import welch_spectrum
+    from harness.analyses.analysis import welch_spectrum
     spectrum = welch_spectrum(realised[0].heave, dt, segment_duration=200.0)
     # JONSWAP peak half-width is σ f_p = 0.007 Hz; resolution 0.005 Hz.
     assert spectrum.frequency[np.argmax(spectrum.density)] == pytest.approx(1 / tp, abs=0.01)
@@ -339,7 +339,7 @@ def test_band_limited_noise_spectrum_and_rms():
 
 
 def test_chirp_sweeps_its_band_with_exact_derivatives():
-    from harness.analysis import welch_spectrum
+    from harness.analyses.analysis import welch_spectrum
     motion = signals.chirp(0.5, 0.05, 0.5, 2000.0, 0.02)
     spectrum = welch_spectrum(motion.heave, motion.dt, segment_duration=100.0)
     band = (spectrum.frequency >= 0.04) & (spectrum.frequency <= 0.51)

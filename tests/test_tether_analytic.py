@@ -1,10 +1,10 @@
-"""The closed forms the tests and the calibration rely on (models/tether_analytic.py)."""
+"""The closed forms the tests and the calibration rely on (models/tether/tether_analytic.py)."""
 import math
 
 import numpy as np
 import pytest
 
-from models.tether_analytic import mass_reflection, rod_tip_mass_frequencies, tip_mass_roots
+from models.tether.tether_analytic import mass_reflection, rod_tip_mass_frequencies, tip_mass_roots
 
 
 def test_tip_mass_roots_solve_the_frequency_equation():

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from harness.analysis import transfer_function
-from harness.signals import band_limited_noise, ramp_in
-from models.tether_model import TetherCageModel
-from models.tether_params import TetherCageParameters
+from harness.analyses.analysis import transfer_function
+from harness.inputs.signals import band_limited_noise, ramp_in
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 from tether_drive import drive
 
 BAND = (0.1, 0.25)

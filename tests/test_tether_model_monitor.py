@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from harness.signals import irregular_sea, ramp_in, regular_wave
-from models.tether_model import TetherCageModel, heave_rate
-from models.tether_params import TetherCageParameters
+from harness.inputs.signals import irregular_sea, ramp_in, regular_wave
+from models.tether.tether_model import TetherCageModel, heave_rate
+from models.tether.tether_params import TetherCageParameters
 
 
 def drive(model, motion, velocity="exact", dt=None):

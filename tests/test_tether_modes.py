@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from harness.analysis import echo_times, spectral_peaks, welch_spectrum
-from harness.calibration import wave_speed_from_echoes
-from models.tether_analytic import rod_tip_mass_frequencies, wave_speed
-from models.tether_model import TetherCageModel
-from models.tether_params import TetherCageParameters
+from harness.analyses.analysis import echo_times, spectral_peaks, welch_spectrum
+from harness.calibration.estimates import wave_speed_from_echoes
+from models.tether.tether_analytic import rod_tip_mass_frequencies, wave_speed
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 from tether_drive import drive, velocity_pulse
 
 

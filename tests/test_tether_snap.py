@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from harness.analysis import welch_spectrum
-from models.tether_model import TetherCageModel
-from models.tether_params import TetherCageParameters
+from harness.analyses.analysis import welch_spectrum
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 from tether_drive import drive, ramped_sine
 
 

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from models.tether_analytic import static_cage_depth, static_top_tension
-from models.tether_layout import Segment, TetherLayout
-from models.tether_model import TetherCageModel
-from models.tether_params import TetherCageParameters
+from models.tether.tether_analytic import static_cage_depth, static_top_tension
+from models.tether.tether_layout import Segment, TetherLayout
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 
 
 @pytest.mark.parametrize("consistent", [False, True])

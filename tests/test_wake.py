@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from harness.signals import regular_wave
-from models.cage_wake import RING_LENGTH, new_parcels, wake_advance, wake_force, wake_release
-from models.tether_model import TetherCageModel
-from models.tether_params import TetherCageParameters
+from harness.inputs.signals import regular_wave
+from models.tether.cage_wake import RING_LENGTH, new_parcels, wake_advance, wake_force, wake_release
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 
 TAU = 2.9
 DT = 0.01

@@ -2,7 +2,7 @@
 import numpy as np
 from scipy.special import erf
 
-from harness.signals import ShipMotion, ramp_in, regular_wave
+from harness.inputs.signals import ShipMotion, ramp_in, regular_wave
 
 
 def velocity_pulse(duration: float, dt: float, peak_velocity: float, width: float, at: float = 0.5) -> ShipMotion:

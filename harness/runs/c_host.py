@@ -1,4 +1,4 @@
-"""A plain C FMI 2.0 host (``harness/c_host.c``) to run FMUs as C/C++ tools do.
+"""A plain C FMI 2.0 host (``harness/runs/c_host.c``) to run FMUs as C/C++ tools do.
 
 Co-simulation tools such as libcosim's ``cosim``, the ecos engine and the FMU compliance
 checker are C/C++ programs without a Python: a pythonfmu FMU must bring its runtime
@@ -9,7 +9,7 @@ by default in a bare environment (only ``PATH=/usr/bin:/bin`` and ``HOME``: no
 LD_PRELOAD, PYTHONPATH, PYTHONHOME or virtualenv).
 
     run_fmu_alone(fmu, stop_time, step)        one FMU, its inputs at their start values
-    run_coupled(vessel_fmu, tether_fmu, ...)   Vessel + TetherCage with harness.coupling's
+    run_coupled(vessel_fmu, tether_fmu, ...)   Vessel + TetherCage with harness.runs.coupling's
                                                connections, Jacobi, in one process
 """
 from __future__ import annotations
@@ -129,11 +129,11 @@ def run_coupled(vessel_fmu: str | Path, tether_fmu: str | Path, stop_time: float
                 env: Mapping[str, str] | None = None, timeout: float = 600.0,
                 vessel_params: Mapping[str, object] | None = None,
                 tether_params: Mapping[str, object] | None = None, threads: bool = False) -> CHostRun:
-    """Vessel + TetherCage in one C-host process, harness.coupling's four connections,
+    """Vessel + TetherCage in one C-host process, harness.runs.coupling's four connections,
     Jacobi at ``step`` [s]; TetherCage is initialised first (it takes the sheave's
     acceleration input) so the vessel starts under the tether's static tension.
     ``threads``: both FMUs step concurrently, each from a new thread every step."""
-    from harness.coupling import CONNECTIONS
+    from harness.runs.coupling import CONNECTIONS
     with tempfile.TemporaryDirectory(prefix="c_host_") as tmp:
         folder = Path(tmp)
         tether = _Instance("TetherCage", Path(tether_fmu), folder)

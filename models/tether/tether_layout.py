@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from models.errors import ParameterError
-from models.tether_params import TetherCageParameters
+from models.tether.tether_params import TetherCageParameters
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,9 @@
-"""The ship motion a scenario asks for, as a :class:`harness.signals.ShipMotion`.
+"""The ship motion a scenario asks for, as a :class:`harness.inputs.signals.ShipMotion`.
 
 Sheave heave positive UP, on the run's grid ``t = 0, step, …, duration`` [s], faded in
-over ``run.ramp`` s (:func:`harness.signals.ramp_in`) so that the FMU, which starts at
+over ``run.ramp`` s (:func:`harness.inputs.signals.ramp_in`) so that the FMU, which starts at
 rest in static equilibrium, is not kicked.  The generators and the record reader are
-those of :mod:`harness.signals`; this module only maps the ``[input]`` keys onto them.
+those of :mod:`harness.inputs.signals`; this module only maps the ``[input]`` keys onto them.
 """
 
 from __future__ import annotations
@@ -11,11 +11,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from harness import signals
-from harness.scenario import Scenario, ScenarioError
-from harness.signals import RAOTable, ShipMotion, SignalFileError
+from harness.inputs import signals
+from harness.inputs.scenario import Scenario, ScenarioError
+from harness.inputs.signals import RAOTable, ShipMotion, SignalFileError
 
-# [input] key → harness.signals.read_record keyword
+# [input] key → harness.inputs.signals.read_record keyword
 _RECORD_OPTIONS = {"delimiter": "delimiter", "time_column": "time_column",
                    "column": "column", "signal": "kind", "unit": "unit",
                    "time_unit": "time_unit", "positive": "positive",
@@ -28,7 +28,7 @@ def read_rao_table(path, frequency_unit: str = "Hz", phase_unit: str = "deg") ->
 
     One frequency a line, fields separated by commas or whitespace; ``#`` lines, blank
     lines and one header line (any non-numeric field) are skipped.  Units as for
-    :class:`harness.signals.RAOTable`.  Raises :class:`harness.signals.SignalFileError`
+    :class:`harness.inputs.signals.RAOTable`.  Raises :class:`harness.inputs.signals.SignalFileError`
     naming the file and line.
     """
     rows, lines = [], []
@@ -114,7 +114,7 @@ _GENERATORS = {"irregular": _irregular, "regular": _regular, "record": _record,
 def ship_motion(scenario: Scenario) -> ShipMotion:
     """The scenario's sheave motion on its run grid, faded in over ``run.ramp``.
 
-    Raises :class:`harness.signals.SignalFileError` for a bad record or RAO file and
+    Raises :class:`harness.inputs.signals.SignalFileError` for a bad record or RAO file and
     :class:`ScenarioError` (naming ``[input]``) for values a generator rejects.
     """
     spec = scenario.input

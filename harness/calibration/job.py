@@ -1,8 +1,8 @@
 """The paper's §4 calibration from records (``tethersim calibrate``), with the least
-squares of :mod:`harness.calibration`, and synthetic records made with the FMU.
+squares of :mod:`harness.calibration.estimates`, and synthetic records made with the FMU.
 
 Records are time-series CSV files in the format ``tethersim run`` writes
-(:func:`harness.results.read_timeseries`), each with the deployed length L [m] it was
+(:func:`harness.runs.results.read_timeseries`), each with the deployed length L [m] it was
 taken at.  Columns used (SI, heave positive UP): ``tension.top`` [N] (the load cell at
 the A-frame), ``cage.heave_acceleration`` [m/s²] and ``cage.heave_velocity`` [m/s].
 
@@ -18,24 +18,24 @@ the A-frame), ``cage.heave_acceleration`` [m/s²] and ``cage.heave_velocity`` [m
    weight W·L into the residual).
 3. c from a deep record with a snap load, by echo spacing: the largest jerk of the
    (low-passed) top tension and the echoes after it, every round trip 2L/c
-   (:func:`wave_speed_by_echoes`, :func:`harness.calibration.wave_speed_from_echoes`).
+   (:func:`wave_speed_by_echoes`, :func:`harness.calibration.estimates.wave_speed_from_echoes`).
    Each round trip includes one reflection at the cage, a mass on the tether, which is
-   frequency dependent (:func:`models.tether_analytic.mass_reflection`); the echo times
+   frequency dependent (:func:`models.tether.tether_analytic.mass_reflection`); the echo times
    are therefore matched against the first echo passed through that reflection, not
    taken at the peaks of the jerk (which come early by the reflection's phase advance, +0.5 % in c).
 4. c from the natural frequencies in the cage-acceleration spectrum of a deep record
    (peaks of at least a decade in ``HARMONIC_BAND``), by harmonic spacing
-   (:func:`wave_speed_by_harmonics`, :func:`harness.calibration.wave_speed_from_harmonics`).
+   (:func:`wave_speed_by_harmonics`, :func:`harness.calibration.estimates.wave_speed_from_harmonics`).
    As the mode "order" the fit uses β_n/π, β_n the root of β tan β = mL/M_CG
-   (:func:`models.tether_analytic.tip_mass_roots`), so that f_n = (c/2L)·β_n/π holds exactly for
+   (:func:`models.tether.tether_analytic.tip_mass_roots`), so that f_n = (c/2L)·β_n/π holds exactly for
    the rod with the cage at its tip and the low-order bias of plain spacing (2 % for
    modes 1-3 at 1730 m) is removed.
-5. EA = m c² (:func:`harness.calibration.axial_stiffness`) with m and its uncertainty
+5. EA = m c² (:func:`harness.calibration.estimates.axial_stiffness`) with m and its uncertainty
    given (the paper: 3.01 ± 0.06 kg/m, from the dry mass and the entrained water).
 
 The coefficients taken as known (m, D, C_DT, ρ_w) come from the scenario's parameters.
 
-Intervals are 95 % and assume independent residuals (see :mod:`harness.calibration`):
+Intervals are 95 % and assume independent residuals (see :mod:`harness.calibration.estimates`):
 they are statistical only, except c (and EA) by echo spacing, whose interval also
 holds the systematic uncertainty of the cage-reflection model (:func:`wave_speed_by_echoes`).
 """
@@ -50,13 +50,14 @@ from typing import Mapping
 import numpy as np
 from scipy import optimize, signal
 
-from harness import analysis, calibration
-from harness.calibration import CageCoefficients, Estimate, StaticWeights
-from harness.fmu_runner import DEFAULT_FMU, FmuSession
-from harness.results import atomic_folder, read_timeseries, write_json, write_timeseries
-from harness.scenario import Scenario
-from harness.ship_input import ship_motion
-from models.tether_analytic import mass_reflection, tip_mass_roots
+from harness.analyses import analysis
+from harness.calibration import estimates as calibration
+from harness.calibration.estimates import CageCoefficients, Estimate, StaticWeights
+from harness.runs.fmu_runner import DEFAULT_FMU, FmuSession
+from harness.runs.results import atomic_folder, read_timeseries, write_json, write_timeseries
+from harness.inputs.scenario import Scenario
+from harness.inputs.ship_input import ship_motion
+from models.tether.tether_analytic import mass_reflection, tip_mass_roots
 
 SHALLOW_LIMIT = 50.0  # m: deeper, T_0 no longer stands in for T_L (the paper)
 ECHO_COUNT = 5  # echoes sought after the largest jerk
@@ -209,7 +210,7 @@ def _matched_echoes(time: np.ndarray, rate: np.ndarray, first: float, count: int
 
     The window of the jerk record ``rate`` (dT/dt of the low-passed top tension) of
     half-width ``ECHO_WINDOW`` round trips around the first echo, passed k times
-    through :func:`models.tether_analytic.mass_reflection` (Z = m·c), is the predicted
+    through :func:`models.tether.tether_analytic.mass_reflection` (Z = m·c), is the predicted
     shape of echo k; its
     time is the lag of the largest normalised correlation with the record within
     ±``ECHO_TOLERANCE`` round trips of t_0 + k·2L/c (refined by a parabola).  c is
@@ -273,7 +274,7 @@ def wave_speed_by_echoes(record: Record, wave_speed_guess: float, cage_mass: flo
 
     Timing the echoes: every round trip reflects once at the held top (R = +1) and once
     at the cage, a mass M on the tether of impedance Z = m·c, R(ω) = (iωM − Z)/(iωM + Z)
-    (:func:`models.tether_analytic.mass_reflection`).  Its phase lead arg R ≈ 2Z/(ωM)
+    (:func:`models.tether.tether_analytic.mass_reflection`).  Its phase lead arg R ≈ 2Z/(ωM)
     makes the peak of the
     jerk of every echo early by about the phase delay 2Z/(ω²M) per round trip (4-6 ms
     at the 3.5-4 Hz of the low-passed jerks, out of 2L/c = 0.89 s at 1730 m), so c from
@@ -296,7 +297,7 @@ def wave_speed_by_echoes(record: Record, wave_speed_guess: float, cage_mass: flo
     best mean correlation on a grid of ``ECHO_MASS_RANGE`` × M_CG, refined) only sizes
     the systematic uncertainty of the termination model, δ = |c(M_eff) − c(M_CG)|: the
     interval spans both models' statistical intervals
-    (:func:`harness.calibration.wave_speed_from_echoes`), each widened to
+    (:func:`harness.calibration.estimates.wave_speed_from_echoes`), each widened to
     sqrt(h_stat² + δ²) on either side, [min over the two of c − sqrt(h_low² + δ²),
     max of c + sqrt(h_high² + δ²)] (about ±0.3 % at 1730 m).  Returns the estimate and the echo times used [s].
     """
@@ -509,7 +510,7 @@ def truth(scenario: Scenario) -> dict[str, float]:
 def write_calibration(result: Calibration, folder: Path, *,
                       true_values: dict[str, float] | None = None,
                       records: dict[str, list[Record]] | None = None) -> Path:
-    """``calibration.json`` into ``folder`` (atomically, see harness.results); synthetic
+    """``calibration.json`` into ``folder`` (atomically, see harness.runs.results); synthetic
     records are moved in beside it under ``records/``."""
     with atomic_folder(folder) as staging:
         content = result.to_dict(true_values)

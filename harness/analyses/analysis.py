@@ -5,7 +5,7 @@ frequencies, snap-load detection, strain-wave echoes and model-versus-measured
 statistics, as used by Driscoll, Lueck & Nahon (2000).  Units are SI: time in s,
 frequency in Hz, phase in rad; a spectral density of a signal in unit u is in u²/Hz,
 one-sided (its integral over f ≥ 0 is the variance).  Strain-wave speeds with confidence
-intervals (from echo spacing or harmonic spacing) are in :mod:`harness.calibration`.
+intervals (from echo spacing or harmonic spacing) are in :mod:`harness.calibration.estimates`.
 """
 
 from __future__ import annotations
@@ -366,7 +366,7 @@ def echo_times(time: np.ndarray, record: np.ndarray, start: float, end: float, *
     the window's largest and ``min_separation`` s apart
     (choose about half the expected 2L/c), each refined by a parabola through the peak
     and its neighbours.  Feed the times to
-    :func:`harness.calibration.wave_speed_from_echoes`.
+    :func:`harness.calibration.estimates.wave_speed_from_echoes`.
     """
     time = np.asarray(time, dtype=float)
     window = (time >= start) & (time <= end)

@@ -3,7 +3,7 @@
 Keys, by dotted name, grouped in TOML tables by their first part::
 
     gravity = 9.81                 # TetherCage's parameters, exactly as in a TetherCage
-    [tether]                       # scenario (harness.scenario.PARAMETERS) but
+    [tether]                       # scenario (harness.inputs.scenario.PARAMETERS) but
     [cage]                         # ship.use_acceleration_input, which the masters set
     [rov]
     [wake]
@@ -16,7 +16,7 @@ Keys, by dotted name, grouped in TOML tables by their first part::
     wave.height = 3.0
     mooring.surge_stiffness = 1e4
 
-    [coupling]                     # the master algorithm (harness.coupling)
+    [coupling]                     # the master algorithm (harness.runs.coupling)
     master = "gauss_seidel"        # jacobi | gauss_seidel | iterative
     tether_input = "path"          # gauss_seidel only: path | end
     step = 0.05                    # s, communication step
@@ -36,8 +36,8 @@ gyration and A-frame position: its hull's); ``tethersim scenario --coupled`` pri
 every key, those as commented-out lines.
 
 Types, ``--set`` overrides, TOML reading and the error messages (file, line, key) are
-:mod:`harness.scenario`'s.  The parameter ranges of both models are checked here, with
-the models' own ``validate`` (models.tether_params, models.vessel.vessel_params), so a
+:mod:`harness.inputs.scenario`'s.  The parameter ranges of both models are checked here, with
+the models' own ``validate`` (models.tether.tether_params, models.vessel.vessel_params), so a
 bad value is named before an FMU is loaded.
 """
 
@@ -48,11 +48,10 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Callable, Iterable, Mapping
 
-from harness.scenario import (PARAMETERS, RUN, ScenarioBase, ScenarioError, Setting, _positive,
-                              _toml_value, _unknown, flatten, parse_setting, read_toml, typed_values)
+from harness.inputs.scenario import PARAMETERS, RUN, ScenarioBase, ScenarioError, Setting, _positive, _toml_value, _unknown, flatten, parse_setting, read_toml, typed_values
 from models.errors import ParameterError
 from models.parameter_fields import with_structured_names
-from models.tether_params import TetherCageParameters
+from models.tether.tether_params import TetherCageParameters
 from models.vessel.vessel_params import HULL_FIELDS, VesselParameters
 
 VESSEL = "vessel."
@@ -92,7 +91,7 @@ def _vessel_settings() -> dict[str, Setting]:
 
 
 COUPLING: dict[str, Setting] = {
-    "coupling.master": Setting("str", None, "", "Master algorithm (harness.coupling): "
+    "coupling.master": Setting("str", None, "", "Master algorithm (harness.runs.coupling): "
                                + " | ".join(_MASTERS), choices=_MASTERS),
     "coupling.tether_input": Setting("str", None, "", "gauss_seidel only: what the tether is "
                                      "given, the sheave's path over the vessel's step ('path') or "
@@ -145,7 +144,7 @@ class CoupledScenario(ScenarioBase):
 
     @property
     def master(self) -> str:
-        """The master's name in harness.coupling.MASTERS."""
+        """The master's name in harness.runs.coupling.MASTERS."""
         return self.values["coupling.master"]
 
     @property
@@ -195,7 +194,7 @@ def load_coupled_scenario(path: str | Path | None = None, overrides: Iterable[st
                           values: Mapping[str, object] | None = None) -> CoupledScenario:
     """Read a coupled scenario file (None: the coupled default case) and apply changes:
     command-line ``key=value`` ``overrides``, then typed ``values`` by dotted key.
-    Raises :class:`harness.scenario.ScenarioError` naming the file, line and key."""
+    Raises :class:`harness.inputs.scenario.ScenarioError` naming the file, line and key."""
     tree: dict[str, object] = {}
     locate: Callable[[str], int | None] = lambda key: None  # noqa: E731
     source, origin = "default coupled scenario", None

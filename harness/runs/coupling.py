@@ -153,7 +153,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from harness.fmu_runner import FmuError, FmuLog, forget_resources, progress_bar, release, set_by_name
+from harness.runs.fmu_runner import FmuError, FmuLog, forget_resources, progress_bar, release, set_by_name
 
 SHEAVE = ("aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration")
 TETHER_IN = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
@@ -191,7 +191,7 @@ class Slave:
         set_by_name(self.fmu, self.vars, values)
 
     def close(self) -> None:
-        """Terminate and free the instance (unless a call failed: harness.fmu_runner.release);
+        """Terminate and free the instance (unless a call failed: harness.runs.fmu_runner.release);
         remove the extraction folder if it is ours."""
         try:
             release(self.fmu, self.failed, terminate=True)
@@ -281,7 +281,7 @@ def _session(vessel_fmu, tether_fmu, vessel_params, tether_params):
     """(vessel, tether, static top tension) for one master run: the tether initialised
     first (with its sheave at rest), the vessel in equilibrium under its static tension;
     both closed at the end. A failed FMI call raises FmuError with the FMUs' own error
-    messages (harness.fmu_runner.FmuError)."""
+    messages (harness.runs.fmu_runner.FmuError)."""
     slaves = []
     try:
         tether = Slave(tether_fmu, "tether")

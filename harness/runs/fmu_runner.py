@@ -35,10 +35,10 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.logging import addLoggerProxy
 from tqdm import tqdm
 
-from harness.signals import ShipMotion
+from harness.inputs.signals import ShipMotion
 
-DEFAULT_FMU = Path(__file__).resolve().parent.parent / "build" / "fmu" / "TetherCage.fmu"
-DEFAULT_VESSEL_FMU = DEFAULT_FMU.with_name("Vessel.fmu")  # the default ship (harness.coupled_job)
+DEFAULT_FMU = Path(__file__).resolve().parents[2] / "build" / "fmu" / "TetherCage.fmu"
+DEFAULT_VESSEL_FMU = DEFAULT_FMU.with_name("Vessel.fmu")  # the default ship (harness.runs.coupled_job)
 INPUTS = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
 _ERROR = 3  # fmi2Error: log messages at or above it explain a failure
 _PROGRESS_CHUNK = 2000  # steps between progress-bar updates

@@ -7,7 +7,7 @@
  * logged outputs as CSV on standard output. FMU log messages go to standard error.
  * No Python anywhere in this program: an FMU that needs one must bring it.
  *
- * Usage: c_host CONFIG  (built and driven by harness/c_host.py). CONFIG lines:
+ * Usage: c_host CONFIG  (built and driven by harness/runs/c_host.py). CONFIG lines:
  *   fmu NAME UNZIPDIR MODEL_IDENTIFIER GUID   an FMU instance (in initialisation order)
  *   real NAME VR VALUE                        set a Real before it leaves initialisation
  *   integer NAME VR VALUE / boolean NAME VR 0|1

@@ -40,7 +40,7 @@ the key.
 The machinery — :class:`Setting`, :class:`ScenarioBase` (``run.*`` keys, TOML printing
 with comments), :func:`read_toml`, :func:`flatten` (tables at any depth),
 :func:`typed_values`, :func:`parse_setting` — also serves the coupled scenarios of
-:mod:`harness.coupled_scenario`.
+:mod:`harness.inputs.coupled_scenario`.
 """
 
 from __future__ import annotations
@@ -55,12 +55,12 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Callable, Iterable, Mapping
 
-from models.tether_params import TetherCageParameters
+from models.tether.tether_params import TetherCageParameters
 
 MAIN_JOB_NOTE = (
     "Main job: ROPOS at 1730 m in a JONSWAP sea Hs = 5 m, Tp = 6.67 s (peak 0.15 Hz), "
     "gamma = 3.3, through the default ~70 m research-vessel sheave RAO "
-    "(harness.signals.research_vessel_rao, |H| = 0.43 at the peak): expected sheave "
+    "(harness.inputs.signals.research_vessel_rao, |H| = 0.43 at the peak): expected sheave "
     "std 0.51 m, i.e. significant sheave motion 4 std = 2.0 m, amplitude about 1 m; "
     "98.6 % of its variance in the 0.1-0.25 Hz wave band; sheave spectrum peak 0.147 Hz.")
 
@@ -128,7 +128,7 @@ RUN: dict[str, Setting] = {
     "run.step": Setting("float", 0.01, "s", "Communication step of the FMU (input sampling)",
                         check=_positive()),
     "run.ramp": Setting("float", 30.0, "s", "Fade-in of the ship motion from rest "
-                        "(harness.signals.ramp_in; 0: none)",
+                        "(harness.inputs.signals.ramp_in; 0: none)",
                         check=(lambda v: v >= 0.0, "must be >= 0")),
     "run.output": Setting("str", "results", "", "Parent folder of the results folder "
                           "(relative to the working folder)"),
@@ -145,7 +145,7 @@ INPUT_KINDS: dict[str, dict[str, Setting]] = {
         "input.seed": _SEED,
         "input.rao_table": Setting("str", None, "", "Sheave RAO file: columns frequency, "
                                    "magnitude [m/m], optional phase (default: "
-                                   "harness.signals.research_vessel_rao)", path=True),
+                                   "harness.inputs.signals.research_vessel_rao)", path=True),
         "input.rao_frequency_unit": Setting("str", "Hz", "", "Frequency unit of the RAO file",
                                             choices=("Hz", "rad/s")),
         "input.rao_phase_unit": Setting("str", "deg", "", "Phase unit of the RAO file",
@@ -158,7 +158,7 @@ INPUT_KINDS: dict[str, dict[str, Setting]] = {
     },
     "record": {
         "input.file": Setting("str", None, "", "Measured sheave record "
-                              "(harness.signals.read_record)", required=True, path=True),
+                              "(harness.inputs.signals.read_record)", required=True, path=True),
         "input.start": Setting("float", 0.0, "s", "Offset into the record where the run "
                                "starts", check=(lambda v: v >= 0.0, "must be >= 0")),
         "input.delimiter": Setting("str", None, "", "',' or 'whitespace' (default: from "

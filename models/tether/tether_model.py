@@ -42,11 +42,11 @@ import math
 import numpy as np
 from scipy.linalg import eigh_tridiagonal
 
-from models import tether_kernel as K
-from models.cage_wake import RELEASES_PER_DECAY_TIME, new_parcels
+from models.tether import tether_kernel as K
+from models.tether.cage_wake import RELEASES_PER_DECAY_TIME, new_parcels
 from models.errors import InputError, ParameterError
-from models.tether_layout import TetherLayout
-from models.tether_params import TetherCageParameters
+from models.tether.tether_layout import TetherLayout
+from models.tether.tether_params import TetherCageParameters
 
 NEWTON_TOLERANCE = 1e-9
 """Newton stops when the displacement update is below this (m)."""

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from harness.analysis import SnapEvent, Spectrum
-from harness.fmu_runner import Trajectory
-from harness.report import WAVE_BAND, Report, Spectral
+from harness.analyses.analysis import SnapEvent, Spectrum
+from harness.runs.fmu_runner import Trajectory
+from harness.analyses.report import WAVE_BAND, Report, Spectral
 
 MAX_SNAP_PANELS = 6
 ECHOES_MARKED = 5  # round trips marked after each re-tension

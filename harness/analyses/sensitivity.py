@@ -6,7 +6,7 @@ each of ``cage.mass``, ``cage.drag``, ``tether.axial_stiffness`` scaled by
 1 ± ``fraction``.  For each perturbed run, over the 0.1-0.25 Hz wave band, the relative
 change of the magnitude ``100 (|H| - |H₀|)/|H₀|`` [%] and the change of phase
 ``arg H - arg H₀`` [deg] (the paper's measures).  Transfer functions as in
-:mod:`harness.report` (same window, same Welch segments).
+:mod:`harness.analyses.report` (same window, same Welch segments).
 """
 
 from __future__ import annotations
@@ -16,13 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
-from harness import plots
-from harness.analysis import TransferFunction, transfer_function
-from harness.fmu_runner import DEFAULT_FMU, FmuSession
-from harness.report import MIN_SEGMENT, WAVE_BAND, segment_duration
-from harness.results import atomic_folder, write_json
-from harness.scenario import Scenario
-from harness.ship_input import ship_motion
+from harness.analyses import plots
+from harness.analyses.analysis import TransferFunction, transfer_function
+from harness.runs.fmu_runner import DEFAULT_FMU, FmuSession
+from harness.analyses.report import MIN_SEGMENT, WAVE_BAND, segment_duration
+from harness.runs.results import atomic_folder, write_json
+from harness.inputs.scenario import Scenario
+from harness.inputs.ship_input import ship_motion
 
 PARAMETERS = ("cage.mass", "cage.drag", "tether.axial_stiffness")  # M_CG, CV_CG, EA
 FRACTION = 0.15

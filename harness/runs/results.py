@@ -28,7 +28,7 @@ from typing import Iterator, Mapping
 
 import numpy as np
 
-from harness.signals import SignalFileError
+from harness.inputs.signals import SignalFileError
 
 
 @contextmanager
@@ -78,7 +78,7 @@ def write_timeseries(path: str | os.PathLike, time: np.ndarray,
 def read_timeseries(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, str]]:
     """Read a time-series CSV: arrays and units by column name (``time`` included).
 
-    Raises :class:`harness.signals.SignalFileError` naming the file and line for a
+    Raises :class:`harness.inputs.signals.SignalFileError` naming the file and line for a
     missing header (the first column must be ``time [s]``), a row with the wrong number of fields or a value that is not a
     finite number.
     """

@@ -14,12 +14,12 @@ Example::
     result = harness.run_coupled("workboat.toml", {"coupling.master": "iterative",
                                                    "run.duration": 120.0}, write=False)
     result["aframe.heave"], result["tension.top"], result.time   # SI, heave up
-    result.run                                  # harness.coupling.CoupledRun
+    result.run                                  # harness.runs.coupling.CoupledRun
 
-Scenario keys and defaults: :mod:`harness.coupled_scenario` (``tethersim scenario
+Scenario keys and defaults: :mod:`harness.inputs.coupled_scenario` (``tethersim scenario
 --coupled`` prints them).
 
-The results folder, written atomically (:func:`harness.results.atomic_folder`):
+The results folder, written atomically (:func:`harness.runs.results.atomic_folder`):
 
 * ``timeseries.csv`` — at every communication point: the sheave (``aframe.heave``,
   ``_velocity``, ``_acceleration``: m, m/s, m/s², up, from equilibrium), ``tension.top``
@@ -28,7 +28,7 @@ The results folder, written atomically (:func:`harness.results.atomic_folder`):
   z up, static sinkage included; ``motion.roll``, ``pitch``, ``yaw`` in rad, Z-Y-X Euler)
   and ``wave.elevation`` (m, up);
 * ``summary.json`` — :func:`summary`: the coupling-error indicator
-  (``coupling``: :meth:`harness.coupling.CoupledRun.summary`, the interface energy seen
+  (``coupling``: :meth:`harness.runs.coupling.CoupledRun.summary`, the interface energy seen
   from each side, their residual absolute [J] and relative to the throughput, the
   iterative master's iteration counts), wall time and real-time factor, and the
   statistics (mean, std, rms, min, max) of every time-series signal;
@@ -49,14 +49,14 @@ from typing import Mapping
 import numpy as np
 from fmpy import read_model_description
 
-from harness import coupling
-from harness import plots as plot
-from harness.analysis import welch_spectrum
-from harness.coupled_scenario import VESSEL, CoupledScenario, load_coupled_scenario
-from harness.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU
-from harness.report import segment_duration
-from harness.results import write_run_folder
-from harness.scenario import ScenarioError
+from harness.runs import coupling
+from harness.analyses import plots as plot
+from harness.analyses.analysis import welch_spectrum
+from harness.inputs.coupled_scenario import VESSEL, CoupledScenario, load_coupled_scenario
+from harness.runs.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU
+from harness.analyses.report import segment_duration
+from harness.runs.results import write_run_folder
+from harness.inputs.scenario import ScenarioError
 
 MOTIONS = tuple(f"motion.{dof}" for dof in ("surge", "sway", "heave", "roll", "pitch", "yaw"))
 SIGNALS = (*coupling.SHEAVE, coupling.TENSION_OUT, "cage.heave", *MOTIONS, "wave.elevation")
@@ -165,7 +165,7 @@ def run_coupled(scenario: CoupledScenario | str | Path | None = None,
                 output: str | Path | None = None, *, vessel_fmu: str | Path = DEFAULT_VESSEL_FMU,
                 tether_fmu: str | Path = DEFAULT_FMU, plots: bool = True, write: bool = True,
                 progress: bool | None = None) -> CoupledResult:
-    """Run a coupled scenario with its master (harness.coupling.MASTERS) and write its
+    """Run a coupled scenario with its master (harness.runs.coupling.MASTERS) and write its
     results folder (module docstring).
 
     scenario: a :class:`CoupledScenario`, a TOML file or None (the coupled default case);

@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import math
 
-from models.cage_wake import wake_advance, wake_force, wake_release
+from models.tether.cage_wake import wake_advance, wake_force, wake_release
 from models.jit import njit
 
 # prm indices

@@ -1,6 +1,6 @@
 """The paper's analyses of one run, for ``summary.json`` and the plots.
 
-Everything here is computed with :mod:`harness.analysis` on a :class:`Trajectory`:
+Everything here is computed with :mod:`harness.analyses.analysis` on a :class:`Trajectory`:
 
 - statistics (min/max/mean/std) of every Real signal over the analysis window, which
   starts at the end of the input ramp (the fade-in is not representative);
@@ -8,13 +8,13 @@ Everything here is computed with :mod:`harness.analysis` on a :class:`Trajectory
   ``snap.count``, over the whole run;
 - the final ``solver.newton_failures`` (solver substeps whose Newton iteration hit its
   limit; should be 0, else make ``solver.max_step`` smaller);
-- snap events in both tensions (:func:`harness.analysis.detect_snap_loads` with the
+- snap events in both tensions (:func:`harness.analyses.analysis.detect_snap_loads` with the
   static tensions W_CG + W_ROV + W·L at the top and W_CG + W_ROV at the cage);
 - Welch spectra of ship heave and cage acceleration, the excitation peak (maximum of
   the ship-heave spectrum), its odd harmonics 3f and 5f in the cage acceleration, the
   cage-acceleration spectral peaks above the wave band (observed natural frequencies)
   and the first four natural frequencies of the rod with the cage at its tip
-  (:func:`models.tether_analytic.rod_tip_mass_frequencies`);
+  (:func:`models.tether.tether_analytic.rod_tip_mass_frequencies`);
 - the transfer-function estimate ship heave → cage heave in the 0.1-0.25 Hz wave band
   with coherence and its 95 % confidence circle.
 
@@ -30,10 +30,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness import analysis
-from harness.analysis import Harmonic, SnapEvent, Spectrum, TransferFunction
-from harness.fmu_runner import Trajectory
-from models.tether_analytic import rod_tip_mass_frequencies
+from harness.analyses import analysis
+from harness.analyses.analysis import Harmonic, SnapEvent, Spectrum, TransferFunction
+from harness.runs.fmu_runner import Trajectory
+from models.tether.tether_analytic import rod_tip_mass_frequencies
 
 WAVE_BAND = (0.1, 0.25)  # Hz, 90 % of the ship-motion variance in the paper
 SEGMENT = 100.0  # s, Welch segment of long runs
