@@ -130,7 +130,7 @@ def test_two_versions_of_tethercage_share_one_process(clean, fmus, tmp_path_fact
     copy = tmp_path_factory.mktemp("other_version")
     for folder in ("models", "fmu_src"):
         shutil.copytree(fmu_build.ROOT / folder, copy / folder, ignore=shutil.ignore_patterns("__pycache__"))
-    model = copy / "models" / "tether_model.py"
+    model = copy / "models" / "tether" / "tether_model.py"
     model.write_text(model.read_text() + "# another version\n")
     monkeypatch.setattr(fmu_build, "ROOT", copy)
     other = fmu_build.build("TetherCage", copy / "fmu")
