@@ -6,7 +6,7 @@ Example::
 
     # the main job (ROPOS at 1730 m, irregular sea, 1200 s) into results/main/
     result = harness.run()
-    print(result.folder, result.summary["tension"]["top"]["max"])
+    print(result.folder, result.summary["tension"]["tension.top"]["max"])   # N
 
     # a scenario file with changes, results into a folder of your choice
     result = harness.run("shallow.toml", {"tether.length": 975.0, "input.hs": 3.0},
@@ -19,6 +19,15 @@ Example::
     transfer = result.report.spectral.transfer     # harness.analyses.analysis.TransferFunction
 
 Scenario keys and defaults: :mod:`harness.inputs.scenario` (``tethersim scenario`` prints them).
+The keys of ``summary.json`` (``result.summary``): :func:`summary`.
+
+Bad input fails before the FMU is loaded and before any file is written, with
+ScenarioError / SignalFileError naming the key, file and line: the scenario's values
+when it is read (:func:`harness.inputs.checks.check_scenario`), what the report needs
+of the step and the window when the ship motion is made
+(:func:`harness.inputs.checks.check_report`); the FMU rejects bad parameters at
+initialisation (FmuError naming the parameter, e.g. ``solver.max_step`` outside its
+bounds, models.tether.tether_params.max_step_bounds).
 """
 
 from __future__ import annotations
@@ -73,7 +82,34 @@ def as_scenario(scenario: Scenario | str | Path | None,
 
 def summary(scenario: Scenario, trajectory: Trajectory, report: Report,
             files: list[str], wall_time: float) -> dict:
-    """The content of ``summary.json``: the scenario echo, run figures and analyses."""
+    """The content of ``summary.json``: the scenario echo, run figures and analyses.
+
+    Keys (SI units; signals by FMU variable name; the analyses are
+    :meth:`harness.analyses.report.Report.to_dict`'s, over the analysis window after
+    the ramp unless noted):
+
+    - ``scenario`` (the values as TOML tables: ``["tether"]["length"]``, …),
+      ``scenario_file`` (or null), ``fmu``;
+    - ``simulated_time_s``, ``steps``, ``simulation_wall_time_s`` (the co-simulation
+      loop), ``real_time_factor``, ``wall_time_s`` (everything);
+    - ``analysis_window_s``: [start, end];
+    - ``statistics``: ``{signal: {"unit", "min", "max", "mean", "std"}}`` for every
+      Real signal (``ship.heave`` …, ``tension.top``, ``cage.heave`` …);
+    - ``initial``: ``{signal: value at the first sample}``;
+    - ``tension``: ``{"tension.top" | "tension.cage": {"min", "max", "initial",
+      "static"}}`` [N] — e.g. ``summary["tension"]["tension.top"]["max"]``;
+    - ``slack_time_fraction``, ``snap_count`` (whole run), ``solver_newton_failures``;
+    - ``snap_events``: ``{"tension.top" | "tension.cage": [{"time_s", "peak_time_s",
+      "peak_tension_n", "slack_start_s", "slack_end_s", "rise_rate_n_per_s"}, …]}``;
+    - ``round_trip_time_s`` (2L/c), ``natural_frequencies_hz`` (rod with tip mass,
+      first four), ``spectral_analysis_skipped`` (null, or why);
+    - unless skipped, ``spectra``: ``{"excitation_peak_hz", "odd_harmonics": [{"order",
+      "expected_hz", "frequency_hz", "variance_fraction"}, …],
+      "cage_acceleration_peaks_hz"}`` and ``transfer_function``: ``{"input", "output",
+      "band_hz", "n_averages", "confidence", "frequency_hz", "magnitude",
+      "magnitude_low", "magnitude_high", "phase_deg", "coherence"}``;
+    - ``files``: the names of the folder's files.
+    """
     simulated = float(trajectory.time[-1] - trajectory.time[0])
     return {
         "scenario": scenario.nested(),
@@ -104,8 +140,10 @@ def run(scenario: Scenario | str | Path | None = None,
 
     The folder holds ``timeseries.csv`` (time, inputs, outputs with units),
     ``summary.json`` (:func:`summary`), ``scenario.toml`` (reloadable) and the figures.
-    Raises ScenarioError / SignalFileError for bad input, FmuError when the FMU rejects
-    a parameter or an input.
+    Raises ScenarioError / SignalFileError for bad input (the scenario's values, or what
+    the report needs of the step and the window: checked when the ship motion is made,
+    before the FMU is loaded), FmuError when the FMU rejects a parameter or an input;
+    none of them leaves a results folder.
     """
     started = clock.perf_counter()
     scenario = as_scenario(scenario, overrides)

@@ -22,6 +22,7 @@ parameters give one line on stderr naming the file, line or key, and exit code 2
 from __future__ import annotations
 
 import argparse
+import math
 import shutil
 import sys
 import tempfile
@@ -58,8 +59,16 @@ def _run_options(parser: argparse.ArgumentParser, default_folder: str) -> None:
                         help="write no PNG figures")
 
 
+def _check_option(option: str, value: float, ok: bool, problem: str, key: str | None = None) -> None:
+    """ScenarioError ``--option value: [key: ]problem`` unless ``ok`` (and ``value`` finite)."""
+    if not (ok and math.isfinite(value)):
+        raise ScenarioError(f"{option} {value:g}", key, f"{problem}, got {value:g}")
+
+
 def _load(args: argparse.Namespace, duration: float | None = None, coupled: bool = False
           ) -> ScenarioBase:
+    if duration is not None:
+        _check_option("--duration", duration, duration > 0.0, "must be > 0 s", "run.duration")
     extra = [f"run.duration={duration!r}"] if duration is not None else []
     if coupled:
         from harness.inputs.coupled_scenario import load_coupled_scenario
@@ -120,6 +129,7 @@ def _command_coupled(args: argparse.Namespace) -> int:
 
 def _command_sensitivity(args: argparse.Namespace) -> int:
     from harness.analyses.sensitivity import sensitivity, write_sensitivity
+    _check_option("--fraction", args.fraction, 0.0 < args.fraction < 1.0, "must be in (0, 1)")
     scenario = _load(args, args.duration)
     result = sensitivity(scenario, fraction=args.fraction, fmu=args.fmu,
                          progress=_progress(args))
@@ -135,6 +145,9 @@ def _command_sensitivity(args: argparse.Namespace) -> int:
 
 def _command_calibrate(args: argparse.Namespace) -> int:
     from harness.calibration import job
+    _check_option("--wave-speed-guess", args.wave_speed_guess, args.wave_speed_guess > 0.0,
+                  "must be > 0 m/s")
+    _check_option("--mass-error", args.mass_error, args.mass_error >= 0.0, "must be >= 0 kg/m")
     scenario = _load(args)
     folder = args.output or scenario.output_folder.with_name("calibration")
     records = true_values = None

@@ -81,6 +81,27 @@ def welch_spectrum(x: np.ndarray, dt: float, *, segment_duration: float = 100.0,
                     equivalent_averages(len(x), nperseg, noverlap, window))
 
 
+def welch_segment_samples(dt: float, segment_duration: float) -> int:
+    """Samples in one Welch segment of ``segment_duration`` s at step dt [s], as
+    :func:`welch_spectrum` and :func:`transfer_function` take them (at least 8 needed)."""
+    return int(round(segment_duration / dt))
+
+
+def welch_top_frequency(dt: float, segment_duration: float) -> float:
+    """The highest frequency [Hz] of a Welch spectrum with segments of
+    ``segment_duration`` s at step dt [s]: the Nyquist frequency 1/(2 dt) for an even
+    number of samples a segment, half a bin below it for an odd one."""
+    nperseg = welch_segment_samples(dt, segment_duration)
+    return (nperseg // 2) / (nperseg * dt)
+
+
+def max_step_for_frequency(frequency: float, segment_duration: float) -> float:
+    """The largest step dt [s] at which a Welch spectrum with ``segment_duration`` s
+    segments reaches ``frequency`` [Hz] whatever the parity of its segments:
+    1/(2 f + 1/segment_duration) (:func:`welch_top_frequency` ≥ 1/(2 dt) − 1/(2 T_seg))."""
+    return 1.0 / (2.0 * frequency + 1.0 / segment_duration)
+
+
 def _parabolic_offset(values: np.ndarray, index: int) -> float:
     """Sub-sample offset (in samples, |offset| ≤ ½) of the vertex of the parabola
     through values[index-1 : index+2]; 0 at the ends or when the three are collinear."""
@@ -157,6 +178,16 @@ def odd_harmonics(spectrum: Spectrum, f_excitation: float, *,
                                float(spectrum.frequency[window][np.argmax(inside)]),
                                float(np.sum(inside)) / total))
     return result
+
+
+def odd_harmonics_reach(f_excitation: float, orders: tuple[int, ...] = (3, 5),
+                        half_width: float | None = None) -> float:
+    """The highest frequency [Hz] :func:`odd_harmonics` looks at: the top of the window of
+    the highest order, max(order)·f_excitation + half_width (default f_excitation/4).
+    The spectrum must reach it (its last frequency at least this), else odd_harmonics
+    raises."""
+    half_width = f_excitation / 4.0 if half_width is None else half_width
+    return max(orders) * f_excitation + half_width
 
 
 # ---------------------------------------------------------------------------------------

@@ -7,6 +7,14 @@ each of ``cage.mass``, ``cage.drag``, ``tether.axial_stiffness`` scaled by
 change of the magnitude ``100 (|H| - |H₀|)/|H₀|`` [%] and the change of phase
 ``arg H - arg H₀`` [deg] (the paper's measures).  Transfer functions as in
 :mod:`harness.analyses.report` (same window, same Welch segments).
+
+Before any run, everything the study needs is checked and a problem raised as
+:class:`harness.inputs.scenario.ScenarioError` naming the key: an analysis window
+(``run.duration - run.ramp``) of at least 80 s and the wave band below the Nyquist
+frequency of ``run.step`` (:func:`harness.inputs.checks.check_transfer`), and the
+parameters of every perturbed case (the models' own checks, e.g. ``cage.mass`` −15 %
+raises the first axial mode and so lowers the largest ``solver.max_step``), which the
+FMU would otherwise reject only when that case's turn comes.
 """
 
 from __future__ import annotations
@@ -19,10 +27,14 @@ import numpy as np
 from harness.analyses import plots
 from harness.analyses.analysis import TransferFunction, transfer_function
 from harness.runs.fmu_runner import DEFAULT_FMU, FmuSession
-from harness.analyses.report import MIN_SEGMENT, WAVE_BAND, segment_duration
+from harness.analyses.report import WAVE_BAND, segment_duration
 from harness.runs.results import atomic_folder, write_json
+from harness.inputs.checks import check_transfer
 from harness.inputs.scenario import Scenario
 from harness.inputs.ship_input import ship_motion
+from models.errors import ParameterError
+from models.parameter_fields import field_names, with_structured_names
+from models.tether.tether_params import TetherCageParameters
 
 PARAMETERS = ("cage.mass", "cage.drag", "tether.axial_stiffness")  # M_CG, CV_CG, EA
 FRACTION = 0.15
@@ -55,22 +67,40 @@ def case_label(parameter: str, sign: int, fraction: float) -> str:
     return f"{parameter} {'+' if sign > 0 else '-'}{100 * fraction:g} %"
 
 
-def sensitivity(scenario: Scenario, *, fraction: float = FRACTION,
-                fmu: str | Path = DEFAULT_FMU, progress: bool | None = None) -> Sensitivity:
-    """Run the base and the six perturbed cases (see the module docstring)."""
-    window = scenario.duration - scenario.ramp
-    segment = segment_duration(window)
-    if segment < MIN_SEGMENT:
-        raise ValueError(f"run.duration - run.ramp = {window:g} s is too short for the "
-                         f"wave-band transfer function (needs {4 * MIN_SEGMENT:g} s)")
-    motion = ship_motion(scenario)
-    keep = motion.time >= motion.time[0] + scenario.ramp
+def cases(scenario: Scenario, fraction: float = FRACTION) -> dict[str, dict[str, float]]:
+    """The parameter changes of each run by label (``"base"``: none), each checked by
+    the model's own rules; ScenarioError naming the parameter and the case otherwise."""
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"fraction must be in (0, 1), got {fraction!r}")
     nominal = scenario.parameters
     changes = {"base": {}}
     for name in PARAMETERS:
         for sign in (+1, -1):
             changes[case_label(name, sign, fraction)] = {
                 name: nominal[name] * (1.0 + sign * fraction)}
+    model_names = field_names(TetherCageParameters)  # the rest are the FMU's own (ship.*)
+    for label, change in changes.items():
+        values = {k: v for k, v in {**nominal, **change}.items() if k in model_names}
+        try:
+            with_structured_names(TetherCageParameters(), values).validate()
+        except ParameterError as err:
+            case = "" if label == "base" else f"in the case {label}: "
+            raise scenario.error(err.name, case + err.problem) from None
+    return changes
+
+
+def sensitivity(scenario: Scenario, *, fraction: float = FRACTION,
+                fmu: str | Path = DEFAULT_FMU, progress: bool | None = None) -> Sensitivity:
+    """Run the base and the six perturbed cases (see the module docstring).  Raises
+    ScenarioError before any run for what the study cannot use (module docstring),
+    ValueError for a ``fraction`` outside (0, 1)."""
+    check_transfer(scenario, "the sensitivity study's")
+    changes = cases(scenario, fraction)
+    motion = ship_motion(scenario, report=False)
+    check_transfer(scenario, "the sensitivity study's", motion)
+    segment = segment_duration(scenario.duration - scenario.ramp)
+    keep = motion.time >= motion.time[0] + scenario.ramp
+    nominal = scenario.parameters
     responses = {}
     with FmuSession(fmu) as session:
         for label, change in changes.items():

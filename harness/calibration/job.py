@@ -1,10 +1,18 @@
 """The paper's §4 calibration from records (``tethersim calibrate``), with the least
 squares of :mod:`harness.calibration.estimates`, and synthetic records made with the FMU.
 
-Records are time-series CSV files in the format ``tethersim run`` writes
-(:func:`harness.runs.results.read_timeseries`), each with the deployed length L [m] it was
-taken at.  Columns used (SI, heave positive UP): ``tension.top`` [N] (the load cell at
-the A-frame), ``cage.heave_acceleration`` [m/s²] and ``cage.heave_velocity`` [m/s].
+Records are time-series files like the CSV ``tethersim run`` writes, each with the
+deployed length L [m] it was taken at, read by :func:`read_calibration_record`
+(:func:`harness.inputs.signals.read_columns`): a header naming each column with its
+unit, ``time [s],tension.top [N],…`` (other columns are ignored, their order is free,
+``#`` lines are comments), uniformly sampled.  Columns used (heave positive UP):
+``tension.top`` (the load cell at the A-frame; N or kN), ``cage.heave_acceleration``
+(m/s2, cm/s2, mm/s2 or g) and ``cage.heave_velocity`` (m/s, cm/s or mm/s), converted to
+SI; time in s or ms.  A missing column or unit, an unknown unit, a value that is not a
+number, and repeated, decreasing, gapped or non-uniform times (a sample more than 1 %
+of a step off the uniform grid) are :class:`harness.inputs.signals.SignalFileError`
+naming the file and the line: the echo timing, the low-pass and the Welch spectra all
+take the record's step as its sampling.
 
 1. W and W_CG: the mean top tension of each static record (winch halted, one per
    length) against L, least-squares line T = W_CG + W·L (at least 3 lengths).
@@ -54,7 +62,8 @@ from harness.analyses import analysis
 from harness.calibration import estimates as calibration
 from harness.calibration.estimates import CageCoefficients, Estimate, StaticWeights
 from harness.runs.fmu_runner import DEFAULT_FMU, FmuSession
-from harness.runs.results import atomic_folder, read_timeseries, write_json, write_timeseries
+from harness.inputs import signals
+from harness.runs.results import atomic_folder, write_json, write_timeseries
 from harness.inputs.scenario import Scenario
 from harness.inputs.ship_input import ship_motion
 from models.tether.tether_analytic import mass_reflection, tip_mass_roots
@@ -152,10 +161,17 @@ def summary_lines(result: Calibration, true_values: dict[str, float] | None = No
     return lines
 
 
-def _column(table: dict[str, np.ndarray], record: Record, name: str) -> np.ndarray:
-    if name not in table:
-        raise ValueError(f"{record.path}: no column {name!r} (has {', '.join(table)})")
-    return table[name]
+COLUMN_UNITS = {"tension.top": signals.FORCE_UNITS,
+                "cage.heave_acceleration": signals.ACCELERATION_UNITS,
+                "cage.heave_velocity": signals.VELOCITY_UNITS}
+"""The record columns the calibration uses and the units accepted for each."""
+
+
+def read_calibration_record(record: Record, *names: str
+                            ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Time [s] (uniform) and the columns ``names`` (of :data:`COLUMN_UNITS`) in SI of a
+    record file (module docstring); SignalFileError naming the file and the line."""
+    return signals.read_columns(record.path, {name: COLUMN_UNITS[name] for name in names})
 
 
 def _shifted(estimate: Estimate, offset: float) -> Estimate:
@@ -171,12 +187,12 @@ def fit_shallow(record: Record, weights: StaticWeights, known: Mapping[str, floa
     if record.length > SHALLOW_LIMIT:
         raise ValueError(f"{record.path}: the shallow record must be at L <= "
                          f"{SHALLOW_LIMIT:g} m (T_0 ≈ T_L), got {record.length:g} m")
-    table = read_timeseries(record.path)[0]
+    _, table = read_calibration_record(record, "tension.top", "cage.heave_acceleration",
+                                       "cage.heave_velocity")
     tether_weight = weights.weight_per_length.value * record.length
     fit = calibration.fit_cage_coefficients(
-        _column(table, record, "tension.top") - tether_weight,
-        _column(table, record, "cage.heave_acceleration"),
-        _column(table, record, "cage.heave_velocity"),
+        table["tension.top"] - tether_weight, table["cage.heave_acceleration"],
+        table["cage.heave_velocity"],
         weights.cage_weight.value, positive="up")
     tether_drag = 0.5 * known["water.density"] * known["tether.diameter"] \
         * known["tether.drag_coefficient"] * record.length
@@ -301,9 +317,8 @@ def wave_speed_by_echoes(record: Record, wave_speed_guess: float, cage_mass: flo
     sqrt(h_stat² + δ²) on either side, [min over the two of c − sqrt(h_low² + δ²),
     max of c + sqrt(h_high² + δ²)] (about ±0.3 % at 1730 m).  Returns the estimate and the echo times used [s].
     """
-    table = read_timeseries(record.path)[0]
-    time = table["time"]
-    tension = _smoothed(time, _column(table, record, "tension.top"))
+    time, table = read_calibration_record(record, "tension.top")
+    tension = _smoothed(time, table["tension.top"])
     guess = 2.0 * record.length / wave_speed_guess
     largest = float(time[np.argmax(np.abs(np.gradient(tension, time)))])
     first = _largest_in(time, tension, largest, ECHO_SEARCH * guess, 0.5 * guess)
@@ -351,9 +366,8 @@ def wave_speed_by_harmonics(record: Record, wave_speed_guess: float, mass_per_le
     predicted frequency β_n c/(2πL), if within ±``MODE_SEARCH`` mode spacings, with c
     the guess at first and then from the modes found so far.
     """
-    table = read_timeseries(record.path)[0]
-    time = table["time"]
-    spectrum = analysis.welch_spectrum(_column(table, record, "cage.heave_acceleration"),
+    time, table = read_calibration_record(record, "cage.heave_acceleration")
+    spectrum = analysis.welch_spectrum(table["cage.heave_acceleration"],
                                        float(time[1] - time[0]),
                                        segment_duration=min(SPECTRUM_SEGMENT,
                                                             (time[-1] - time[0]) / 4.0))
@@ -376,6 +390,17 @@ def wave_speed_by_harmonics(record: Record, wave_speed_guess: float, mass_per_le
     return estimate, np.array(found), np.array(modes)
 
 
+def _naming(record: Record, function, *args):
+    """``function(*args)``, a ValueError it raises prefixed with the record's file (a
+    SignalFileError names it already)."""
+    try:
+        return function(*args)
+    except signals.SignalFileError:
+        raise
+    except ValueError as err:
+        raise ValueError(f"{record.path} (L = {record.length:g} m): {err}") from None
+
+
 def calibrate(static: list[Record], shallow: Record, known: Mapping[str, float], *,
               echo: Record | None = None, harmonic: Record | None = None,
               mass_half_width: float = 0.06, wave_speed_guess: float = 3870.0
@@ -385,22 +410,29 @@ def calibrate(static: list[Record], shallow: Record, known: Mapping[str, float],
     known: the FMU parameters taken as known, by name (a scenario's ``parameters``);
     mass_half_width [kg/m]: uncertainty of tether.mass_per_length, for EA;
     wave_speed_guess [m/s]: only places the echo search windows and the first mode
-    (within ~10 % is enough).  Raises ValueError (or SignalFileError) naming the
-    record that cannot be used.
+    (within ~10 % is enough; must be > 0).  Raises ValueError (or SignalFileError, for
+    a record file that cannot be read: file and line) naming the record or the option
+    that cannot be used.
     """
     mass_per_length = known["tether.mass_per_length"]
-    if len(static) < 3:
-        raise ValueError(f"need static records at 3 or more lengths, got {len(static)}")
+    if not (math.isfinite(wave_speed_guess) and wave_speed_guess > 0.0):
+        raise ValueError(f"wave_speed_guess must be > 0 m/s, got {wave_speed_guess!r}")
+    if not (math.isfinite(mass_half_width) and mass_half_width >= 0.0):
+        raise ValueError(f"mass_half_width must be >= 0 kg/m, got {mass_half_width!r}")
     lengths = [record.length for record in static]
-    tensions = [float(np.mean(_column(read_timeseries(r.path)[0], r, "tension.top")))
+    if len(set(lengths)) < 3:
+        raise ValueError(f"need static records at 3 or more distinct lengths, got "
+                         f"{', '.join(f'{r.length:g}={r.path}' for r in static) or 'none'}")
+    tensions = [float(np.mean(read_calibration_record(r, "tension.top")[1]["tension.top"]))
                 for r in static]
     weights = calibration.fit_static_weights(np.array(lengths), np.array(tensions))
     cage = fit_shallow(shallow, weights, known)
-    c_echo, times = (wave_speed_by_echoes(echo, wave_speed_guess, cage.virtual_mass.value,
-                                          mass_per_length) if echo else (None, []))
-    c_harmonic, peaks, modes = (wave_speed_by_harmonics(harmonic, wave_speed_guess,
-                                                        mass_per_length,
-                                                        cage.virtual_mass.value)
+    c_echo, times = (_naming(echo, wave_speed_by_echoes, echo, wave_speed_guess,
+                             cage.virtual_mass.value, mass_per_length)
+                     if echo else (None, []))
+    c_harmonic, peaks, modes = (_naming(harmonic, wave_speed_by_harmonics, harmonic,
+                                        wave_speed_guess, mass_per_length,
+                                        cage.virtual_mass.value)
                                 if harmonic else (None, [], []))
 
     def stiffness(speed: Estimate | None) -> Estimate | None:
@@ -456,7 +488,7 @@ def synthetic_record(session: FmuSession, case: Scenario, path: Path, plan: Synt
                      progress: bool | None = None) -> Record:
     """One "measured" record: run ``case`` (its ship motion × ``scale``) and write the
     top tension and cage acceleration with the plan's noise, and the cage velocity."""
-    motion = ship_motion(case).scaled(scale)
+    motion = ship_motion(case, report=False).scaled(scale)
     trajectory = session.run(case.parameters, motion, progress=progress)
     samples = len(motion.time)
     measured = {

@@ -38,7 +38,22 @@ every key, those as commented-out lines.
 Types, ``--set`` overrides, TOML reading and the error messages (file, line, key) are
 :mod:`harness.inputs.scenario`'s.  The parameter ranges of both models are checked here, with
 the models' own ``validate`` (models.tether.tether_params, models.vessel.vessel_params), so a
-bad value is named before an FMU is loaded.
+bad value is named before an FMU is loaded (``solver.max_step`` too: its bounds follow
+from the tether's first axial mode, models.tether.tether_params.max_step_bounds).
+
+The values are checked together once the file, the ``--set`` changes and the API's
+values are all in (:func:`check_coupled`), each problem named where the key's value came
+from:
+
+- ``coupling.tolerance`` only with the iterative master; ``run.duration`` at least one
+  ``coupling.step``;
+- ``coupling.step`` resolves what the run exchanges and the coupled job analyses: the
+  sheave motion is handed over every ``coupling.step``, so its Nyquist frequency
+  1/(2 coupling.step) must lie above the vessel's highest wave component (JONSWAP:
+  components up to 3/``vessel.wave.period``, models.vessel.waves.WaveField.jonswap's
+  band; regular: 1/``vessel.wave.period``), else the exchanged motion aliases, and above
+  the 0.25 Hz top of the wave band the job's spectra show.  The coupled default case
+  (Tp = 9 s: components to 0.333 Hz) allows coupling.step < 1.5 s; it runs at 50 ms.
 """
 
 from __future__ import annotations
@@ -48,11 +63,16 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Callable, Iterable, Mapping
 
-from harness.inputs.scenario import PARAMETERS, RUN, ScenarioBase, ScenarioError, Setting, _positive, _toml_value, _unknown, flatten, parse_setting, read_toml, typed_values
+import inspect
+
+from harness.inputs.scenario import (PARAMETERS, RUN, ScenarioBase, ScenarioError, Setting, _positive, _toml_value,
+                                     _unknown, apply_layers, flatten, merged_origins, parse_setting, read_toml,
+                                     typed_values)
 from models.errors import ParameterError
 from models.parameter_fields import with_structured_names
 from models.tether.tether_params import TetherCageParameters
 from models.vessel.vessel_params import HULL_FIELDS, VesselParameters
+from models.vessel.waves import WaveField
 
 VESSEL = "vessel."
 
@@ -130,7 +150,7 @@ class CoupledScenario(ScenarioBase):
 
     def with_values(self, changes: Mapping[str, object], source: str = "overrides"
                     ) -> CoupledScenario:
-        return _build(self.values, changes, source, self.source, lambda key: None)
+        return _build(self.values, changes, source, self.source, None, self.origins)
 
     @property
     def tether_parameters(self) -> dict[str, object]:
@@ -163,30 +183,66 @@ class CoupledScenario(ScenarioBase):
         return {}
 
 
-def _validate(cls, values: Mapping[str, object], prefix: str, source: str,
-              locate: Callable[[str], int | None]) -> None:
+def _validate(cls, scenario: CoupledScenario, values: Mapping[str, object], prefix: str):
     """The model's own checks of the parameter dataclass ``cls`` on ``values`` by
-    structured name (the rest at the dataclass defaults)."""
+    structured name (the rest at the dataclass defaults); returns the parameters."""
     try:
-        with_structured_names(cls(), values).validate()
+        parameters = with_structured_names(cls(), values)
+        parameters.validate()
     except ParameterError as err:
-        raise ScenarioError(source, prefix + err.name, err.problem, locate(prefix + err.name)) from None
+        raise scenario.error(prefix + err.name, err.problem) from None
+    return parameters
+
+
+JONSWAP_BAND_TOP = inspect.signature(WaveField.jonswap).parameters["band"].default[1]
+"""The vessel's JONSWAP components reach this multiple of the peak frequency."""
+
+
+def highest_wave_frequency(vessel: VesselParameters) -> float:
+    """The highest frequency [Hz] of the vessel's incident waves (0: none)."""
+    if vessel.wave_kind == 0:
+        return 0.0
+    peak = 1.0 / vessel.wave_period
+    return peak if vessel.wave_kind == 1 else JONSWAP_BAND_TOP * peak
+
+
+def check_coupled(scenario: CoupledScenario) -> None:
+    """The rules of the module docstring; raises ScenarioError naming the key."""
+    from harness.analyses.report import WAVE_BAND
+    from harness.inputs.checks import down
+    values = scenario.values
+    _validate(TetherCageParameters, scenario, scenario.tether_parameters, "")
+    vessel = _validate(VesselParameters, scenario, scenario.vessel_parameters, VESSEL)
+    if "coupling.tolerance" in values and scenario.master != "iterative":
+        raise scenario.error("coupling.tolerance", f"only with coupling.master = 'iterative', "
+                                                   f"not {scenario.master!r}")
+    step = values["coupling.step"]
+    if values["run.duration"] < step:
+        raise scenario.error("run.duration", f"must be at least coupling.step = {step:g} s, "
+                                             f"got {values['run.duration']:g} s")
+    sea = highest_wave_frequency(vessel)
+    needed = max(sea, WAVE_BAND[1])
+    if 0.5 / step <= needed:
+        what = (f"the vessel's waves reach {sea:.3g} Hz ("
+                + ("1" if vessel.wave_kind == 1 else f"{JONSWAP_BAND_TOP:g}")
+                + f"/vessel.wave.period = {vessel.wave_period:g} s) and would alias in the "
+                  f"sheave motion exchanged every step" if sea >= WAVE_BAND[1] else
+                f"the coupled spectra show the {WAVE_BAND[0]:g}-{WAVE_BAND[1]:g} Hz wave band")
+        raise scenario.error("coupling.step", (
+            f"{step:g} s has a Nyquist frequency of {0.5 / step:.3g} Hz, but {what}: needs "
+            f"coupling.step < {down(0.5 / needed):g} s"))
 
 
 def _build(current: Mapping[str, object], changes: Mapping[str, object], source: str,
-           origin: Path | None, locate: Callable[[str], int | None]) -> CoupledScenario:
-    values = typed_values(SETTINGS, current, changes, source, locate, lambda key: _unknown(key, SETTINGS))
+           origin: Path | None, locate: Callable[[str], int | None] | None,
+           origins: Mapping[str, tuple[str, int | None]] | None = None,
+           check: bool = True) -> CoupledScenario:
+    values = typed_values(SETTINGS, current, changes, source, locate or (lambda key: None),
+                          lambda key: _unknown(key, SETTINGS))
     values.setdefault("run.name", origin.stem if origin else "coupled")
-    scenario = CoupledScenario(values, origin)
-    _validate(TetherCageParameters, scenario.tether_parameters, "", source, locate)
-    _validate(VesselParameters, scenario.vessel_parameters, VESSEL, source, locate)
-    if "coupling.tolerance" in values and scenario.master != "iterative":
-        raise ScenarioError(source, "coupling.tolerance", f"only with coupling.master = 'iterative', "
-                            f"not {scenario.master!r}", locate("coupling.tolerance"))
-    if values["run.duration"] < values["coupling.step"]:
-        raise ScenarioError(source, "run.duration", f"must be at least coupling.step = "
-                            f"{values['coupling.step']:g} s, got {values['run.duration']:g} s",
-                            locate("run.duration"))
+    scenario = CoupledScenario(values, origin, merged_origins(origins, changes, source, locate))
+    if check:
+        check_coupled(scenario)
     return scenario
 
 
@@ -201,7 +257,10 @@ def load_coupled_scenario(path: str | Path | None = None, overrides: Iterable[st
     if path is not None:
         tree, origin, locate = read_toml(path)
         source = str(origin)
-    scenario = _build({}, flatten(tree, SETTINGS, source, locate), source, origin, locate)
+    scenario = _build({}, flatten(tree, SETTINGS, source, locate), source, origin, locate,
+                      check=False)
     changes = dict(parse_setting(text, SETTINGS, lambda key: _unknown(key, SETTINGS))
                    for text in overrides)
-    return scenario.changed(changes, values)
+    scenario = apply_layers(_build, scenario, origin, changes, values)
+    check_coupled(scenario)  # the values together, once all are in
+    return scenario

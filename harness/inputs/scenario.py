@@ -30,10 +30,17 @@ Every key is optional; the defaults are the FMU's (the ROPOS system of the paper
 scenario`` prints the whole default scenario with units and descriptions.
 
 Values are checked for type (a float key takes an integer; an integer key only an
-integer; booleans are only ``true``/``false``); physical ranges of FMU parameters are
-checked by the FMU itself.  Input files (``input.file``, ``input.rao_table``) named in
-a scenario file are relative to that file's folder, on the command line to the working
-folder; ``run.output`` is relative to the working folder.
+integer; booleans are only ``true``/``false``), ``[run]`` and ``[input]`` values for
+range and for fitting together once all are known (file, then ``--set``, then the API's
+values: :func:`harness.inputs.checks.check_scenario` — a chirp or noise band below the
+Nyquist frequency of ``run.step``, an input ramp that ends before the run, …);
+physical ranges of FMU parameters are checked by the FMU itself (the harness names the
+FMU's message).  What the run's report needs of the step and the window (its Welch
+segments, the wave band and the odd harmonics below the Nyquist frequency) is checked
+on the ship motion before the FMU is loaded (:func:`harness.inputs.checks.check_report`).
+Input files (``input.file``, ``input.rao_table``) named in a scenario file are relative
+to that file's folder, on the command line to the working folder; ``run.output`` is
+relative to the working folder.
 Every problem raises :class:`ScenarioError` naming the file, the line (when known) and
 the key.
 
@@ -51,7 +58,7 @@ import math
 import os
 import re
 import tomllib
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Callable, Iterable, Mapping
 
@@ -105,6 +112,10 @@ def _positive() -> tuple[Callable[[object], bool], str]:
     return (lambda v: v > 0.0, "must be > 0")
 
 
+def _at_least(bound: float) -> tuple[Callable[[object], bool], str]:
+    return (lambda v: v >= bound, f"must be >= {bound:g}")
+
+
 def _parameter_settings() -> dict[str, Setting]:
     settings = {}
     for f in fields(TetherCageParameters):
@@ -139,9 +150,12 @@ RUN: dict[str, Setting] = {
 _SEED = Setting("int", 1, "", "Random seed: the same seed gives the same realisation")
 INPUT_KINDS: dict[str, dict[str, Setting]] = {
     "irregular": {
-        "input.hs": Setting("float", 5.0, "m", "Significant wave height of the sea"),
-        "input.tp": Setting("float", 6.67, "s", "Peak period of the JONSWAP spectrum"),
-        "input.gamma": Setting("float", 3.3, "", "JONSWAP peak enhancement (1: Pierson-Moskowitz)"),
+        "input.hs": Setting("float", 5.0, "m", "Significant wave height of the sea",
+                            check=_at_least(0.0)),
+        "input.tp": Setting("float", 6.67, "s", "Peak period of the JONSWAP spectrum (its "
+                            "peak 1/tp below the Nyquist frequency of run.step)", check=_positive()),
+        "input.gamma": Setting("float", 3.3, "", "JONSWAP peak enhancement (1: Pierson-Moskowitz)",
+                               check=(lambda v: 1.0 <= v <= 10.0, "must be in [1, 10]")),
         "input.seed": _SEED,
         "input.rao_table": Setting("str", None, "", "Sheave RAO file: columns frequency, "
                                    "magnitude [m/m], optional phase (default: "
@@ -153,7 +167,8 @@ INPUT_KINDS: dict[str, dict[str, Setting]] = {
     },
     "regular": {
         "input.amplitude": Setting("float", 1.0, "m", "Sheave heave amplitude"),
-        "input.period": Setting("float", 6.67, "s", "Wave period"),
+        "input.period": Setting("float", 6.67, "s", "Wave period (more than 2 run.step)",
+                                check=_positive()),
         "input.phase": Setting("float", 0.0, "rad", "Phase of the sine at t = 0"),
     },
     "record": {
@@ -173,20 +188,27 @@ INPUT_KINDS: dict[str, dict[str, Setting]] = {
         "input.positive": Setting("str", "up", "", "Sign convention of the record",
                                   choices=("up", "down")),
         "input.gap_factor": Setting("float", 3.0, "", "Steps above this x the median step "
-                                    "are gaps (an error)"),
-        "input.min_samples": Setting("int", 16, "", "Fewest samples accepted"),
+                                    "are gaps (an error)",
+                                    check=(lambda v: v > 1.0, "must be > 1")),
+        "input.min_samples": Setting("int", 16, "", "Fewest samples accepted",
+                                     check=_at_least(6)),
         "input.highpass_hz": Setting("float", 0.04, "Hz", "Drift-removal corner when "
-                                     "integrating an acceleration record"),
+                                     "integrating an acceleration record", check=_positive()),
     },
     "chirp": {
         "input.amplitude": Setting("float", 0.5, "m", "Sheave heave amplitude"),
-        "input.f_start": Setting("float", 0.05, "Hz", "Frequency at t = 0"),
-        "input.f_end": Setting("float", 0.5, "Hz", "Frequency at the end of the run"),
+        "input.f_start": Setting("float", 0.05, "Hz", "Frequency at t = 0 (below the "
+                                 "Nyquist frequency of run.step)", check=_positive()),
+        "input.f_end": Setting("float", 0.5, "Hz", "Frequency at the end of the run (below "
+                               "the Nyquist frequency of run.step)", check=_positive()),
     },
     "noise": {
-        "input.rms": Setting("float", 0.5, "m", "Expected sheave heave rms"),
-        "input.f_low": Setting("float", 0.05, "Hz", "Lower edge of the flat band"),
-        "input.f_high": Setting("float", 0.5, "Hz", "Upper edge of the flat band"),
+        "input.rms": Setting("float", 0.5, "m", "Expected sheave heave rms",
+                             check=_at_least(0.0)),
+        "input.f_low": Setting("float", 0.05, "Hz", "Lower edge of the flat band",
+                               check=_positive()),
+        "input.f_high": Setting("float", 0.5, "Hz", "Upper edge of the flat band (above "
+                                "input.f_low, below the Nyquist frequency of run.step)"),
         "input.seed": _SEED,
     },
 }
@@ -275,11 +297,25 @@ class ScenarioBase:
 
     values: Mapping[str, object]
     source: Path | None = None
+    origins: Mapping[str, tuple[str, int | None]] = field(default_factory=dict, compare=False,
+                                                          repr=False)
+    """Where each value that was given came from, by key: (file or ``command line`` or
+    ``overrides``, line in the file or None); keys left at their defaults are absent."""
 
     @property
     def label(self) -> str:
         """How error messages name the scenario: its file, or "default scenario"."""
         return str(self.source) if self.source else "default scenario"
+
+    def where(self, key: str) -> tuple[str, int | None]:
+        """(source, line) of the value of ``key``: as given (:attr:`origins`), else the
+        scenario's :attr:`label` (a default)."""
+        return self.origins.get(key, (self.label, None))
+
+    def error(self, key: str, problem: str) -> ScenarioError:
+        """A :class:`ScenarioError` about ``key``, named where its value came from."""
+        source, line = self.where(key)
+        return ScenarioError(source, key, problem, line)
 
     def settings(self) -> dict[str, Setting]:
         """Every key this scenario accepts, by dotted name."""
@@ -377,7 +413,7 @@ class Scenario(ScenarioBase):
 
     def with_values(self, changes: Mapping[str, object], source: str = "overrides"
                     ) -> Scenario:
-        return _build(self.values, changes, source, self.source, None)
+        return _build(self.values, changes, source, self.source, None, self.origins)
 
 
 def _toml_value(value: object) -> str:
@@ -427,9 +463,23 @@ def typed_values(settings: Mapping[str, Setting], current: Mapping[str, object],
     return values
 
 
+def merged_origins(origins: Mapping[str, tuple[str, int | None]] | None,
+                   changes: Iterable[str], source: str,
+                   locate: Callable[[str], int | None] | None) -> dict[str, tuple[str, int | None]]:
+    """``origins`` (key → (source, line)) with the keys of ``changes`` now from
+    ``source`` at ``locate(key)``."""
+    merged = dict(origins or {})
+    merged.update({key: (source, locate(key) if locate else None) for key in changes})
+    return merged
+
+
 def _build(current: Mapping[str, object], changes: Mapping[str, object], source: str,
-           origin: Path | None, locate: Callable[[str], int | None] | None) -> Scenario:
-    """Apply typed ``changes`` to ``current`` values, fill defaults, check everything."""
+           origin: Path | None, locate: Callable[[str], int | None] | None,
+           origins: Mapping[str, tuple[str, int | None]] | None = None,
+           check: bool = True) -> Scenario:
+    """Apply typed ``changes`` to ``current`` values, fill defaults, check everything
+    (the values together only with ``check``: :func:`harness.inputs.checks.check_scenario`)."""
+    origins = merged_origins(origins, changes, source, locate)
     locate = locate or (lambda key: None)
     kind = changes.get("input.kind", current.get("input.kind", KIND.default))
     try:
@@ -440,12 +490,12 @@ def _build(current: Mapping[str, object], changes: Mapping[str, object], source:
         settings_for(kind), current, changes, source, locate, lambda key: _not_a_key(key, kind),
         keep=lambda key: not (key.startswith("input.") and current.get("input.kind") != kind),
         required=f"required for input kind {kind!r}")
-    if values["run.ramp"] >= values["run.duration"]:
-        raise ScenarioError(source, "run.ramp", f"must be shorter than run.duration = "
-                            f"{values['run.duration']:g} s, got {values['run.ramp']:g} s",
-                            locate("run.ramp"))
     values.setdefault("run.name", origin.stem if origin else "main")
-    return Scenario(values, origin)
+    scenario = Scenario(values, origin, origins)
+    if check:
+        from harness.inputs.checks import check_scenario
+        check_scenario(scenario)
+    return scenario
 
 
 def flatten(tree: Mapping[str, object], known: Iterable[str], source: str,
@@ -552,7 +602,9 @@ def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = (),
 
     ``overrides``: command-line ``key=value`` texts (:func:`parse_override`);
     ``values``: typed values by dotted key (the Python API's form); both are applied
-    after the file, values last.  Raises :class:`ScenarioError`.
+    after the file, values last, and only then are the values checked together
+    (:func:`harness.inputs.checks.check_scenario`), each problem named where the key's
+    value came from.  Raises :class:`ScenarioError`.
     """
     tree: dict[str, object] = {}
     locate: Callable[[str], int | None] = lambda key: None  # noqa: E731
@@ -565,13 +617,27 @@ def load_scenario(path: str | Path | None = None, overrides: Iterable[str] = (),
     for key in _PATH_KEYS & flat.keys():  # file names in a file: relative to its folder
         if isinstance(flat[key], str) and origin is not None:
             flat[key] = os.path.abspath(origin.parent / Path(flat[key]).expanduser())
-    scenario = _build({}, flat, source, origin, locate)
+    scenario = _build({}, flat, source, origin, locate, check=False)
     kind = scenario.values["input.kind"]
     texts = list(overrides)
     for text in texts:  # the kind first: the other keys are typed for it
         if text.partition("=")[0].strip() == "input.kind":
             kind = parse_override(text, kind)[1]
-    return scenario.changed(dict(parse_override(text, kind) for text in texts), values)
+    changes = dict(parse_override(text, kind) for text in texts)
+    scenario = apply_layers(_build, scenario, origin, changes, values)
+    from harness.inputs.checks import check_scenario
+    check_scenario(scenario)  # the values together, once all are in
+    return scenario
+
+
+def apply_layers(build, scenario, origin, changes, values):
+    """``scenario`` with the command line's ``changes`` and then the typed ``values``
+    applied by ``build`` (a module's ``_build``), unchecked: the caller checks the
+    values together once all are in."""
+    for source, layer in (("command line", changes), ("overrides", values)):
+        if layer:
+            scenario = build(scenario.values, layer, source, origin, None, scenario.origins, check=False)
+    return scenario
 
 
 def _toml_error_line(err: tomllib.TOMLDecodeError) -> int | None:

@@ -111,11 +111,18 @@ _GENERATORS = {"irregular": _irregular, "regular": _regular, "record": _record,
                "chirp": _chirp, "noise": _noise}
 
 
-def ship_motion(scenario: Scenario) -> ShipMotion:
+def ship_motion(scenario: Scenario, report: bool = True) -> ShipMotion:
     """The scenario's sheave motion on its run grid, faded in over ``run.ramp``.
 
+    ``report``: also check that the run's report can analyse this motion at this step
+    (:func:`harness.inputs.checks.check_report`: the wave band and the odd harmonics of
+    the motion's spectral peak below the Nyquist frequency), so that a run that would
+    fail in its analyses fails here, before the FMU is loaded; False for motions that
+    feed no report (the sensitivity study, calibration records).
+
     Raises :class:`harness.inputs.signals.SignalFileError` for a bad record or RAO file and
-    :class:`ScenarioError` (naming ``[input]``) for values a generator rejects.
+    :class:`ScenarioError` (naming ``[input]``) for values a generator rejects, or
+    naming the key (``run.step``, …) the report's needs rule out.
     """
     spec = scenario.input
     kind = spec["kind"]
@@ -128,4 +135,8 @@ def ship_motion(scenario: Scenario) -> ShipMotion:
                             f"cannot read {err.filename}: {err.strerror}") from None
     except ValueError as err:
         raise ScenarioError(scenario.label, f"[input] kind = {kind!r}", str(err)) from None
-    return signals.ramp_in(motion, scenario.ramp) if scenario.ramp > 0.0 else motion
+    motion = signals.ramp_in(motion, scenario.ramp) if scenario.ramp > 0.0 else motion
+    if report:
+        from harness.inputs.checks import check_report
+        check_report(scenario, motion)
+    return motion

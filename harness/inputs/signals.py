@@ -38,6 +38,12 @@ _ACCELERATION_UNITS = {
     "cm/s2": 1.0e-2, "mm/s2": 1.0e-3, "g": STANDARD_GRAVITY,
 }
 _UNITS = {"time": _TIME_UNITS, "heave": _HEAVE_UNITS, "acceleration": _ACCELERATION_UNITS}
+FORCE_UNITS = {"N": 1.0, "kN": 1.0e3}
+"""Force units :func:`read_columns` accepts → N (case-insensitive, like every unit here)."""
+VELOCITY_UNITS = {"m/s": 1.0, "ms-1": 1.0, "m.s-1": 1.0, "cm/s": 1.0e-2, "mm/s": 1.0e-3}
+"""Velocity units → m/s."""
+ACCELERATION_UNITS = _ACCELERATION_UNITS
+"""Acceleration units → m/s² (``g`` = 9.80665 m/s²)."""
 # Column-name words that give a column's role when its header carries no known unit.
 _NAME_WORDS = {
     "time": {"t", "time"},
@@ -531,6 +537,77 @@ def _motion_from(kind: str, time: np.ndarray, values: np.ndarray,
         return ShipMotion(time, values, velocity, acceleration)
     velocity, heave = integrate_acceleration(values, step, highpass_hz=highpass_hz)
     return ShipMotion(time, heave, velocity, values)
+
+
+def read_columns(path: str | os.PathLike, units: dict[str, dict[str, float]], *,
+                 delimiter: str | None = None, min_samples: int = 16,
+                 tolerance: float = 0.01) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Time [s] and named columns in SI units from a record with a header, uniformly
+    sampled (what the calibration needs of its records).
+
+    The file is read like :func:`read_record` reads one (``#`` and blank lines skipped,
+    ``delimiter`` ``","`` or ``"whitespace"``, default from the suffix; the first other
+    line is the header, each entry a name and a unit in ``[]`` or ``()``, e.g. the
+    ``time [s],tension.top [N],…`` that ``tethersim run`` writes).  ``units`` maps each
+    wanted column name (case-insensitive) to its accepted units, normalised text → SI
+    factor (:data:`FORCE_UNITS`, :data:`VELOCITY_UNITS`, :data:`ACCELERATION_UNITS`);
+    the time column (named t or time, or with a time unit; s, ms; seconds when it has
+    no unit) is always read.
+
+    Sampling: times must increase, with no gap over 3 × the median step, and every
+    sample must lie within ``tolerance`` (1 %) of a step of the uniform grid through
+    the first and last sample; the result is on that grid.  A record sampled otherwise
+    is rejected, not resampled: interpolating a measured record smooths its noise and
+    its jerks, which the fits would then see as the signal.
+
+    Raises :class:`SignalFileError` naming the file and the line for a missing header,
+    column or unit, an unknown unit, a value that is not a finite number, repeated,
+    decreasing, gapped or non-uniform times, and fewer than ``min_samples`` samples.
+    """
+    table = _load_table(Path(path), delimiter)
+    if table.header is None:
+        raise SignalFileError(table.path, table.lines[0], "no header: expected column names "
+                              "with units, e.g. 'time [s],tension.top [N]'")
+    header_line = table.header_line
+    roles = [column.role for column in table.header]
+    if "time" not in roles:
+        raise SignalFileError(table.path, header_line, "missing column: no time column "
+                              "(named t or time, or with a time unit)")
+    time_index = roles.index("time")
+    names = [column.name.lower() for column in table.header]
+    indices = {}
+    for name in units:
+        if name.lower() not in names:
+            raise SignalFileError(table.path, header_line, f"missing column {name!r} (the "
+                                  f"header has {', '.join(c.name for c in table.header)})")
+        indices[name] = names.index(name.lower())
+    scales = {}
+    for name, accepted in units.items():
+        unit = table.header[indices[name]].unit
+        known = ", ".join(accepted)
+        if unit is None:
+            raise SignalFileError(table.path, header_line, f"no unit for column {name!r} in "
+                                  f"the header, e.g. '{name} [{next(iter(accepted))}]' "
+                                  f"(known: {known})")
+        scale = {_normalise_unit(k): v for k, v in accepted.items()}.get(_normalise_unit(unit))
+        if scale is None:
+            raise SignalFileError(table.path, header_line, f"unknown unit {unit!r} for column "
+                                  f"{name!r} (known: {known})")
+        scales[name] = scale
+    times = _parse_column(table, time_index) * _unit_scale(table, time_index, "time", None, "s")
+    _check_sampling(table, times, 3.0, min_samples)
+    step = (times[-1] - times[0]) / (len(times) - 1)
+    grid = times[0] + step * np.arange(len(times))
+    off = np.flatnonzero(np.abs(times - grid) > tolerance * step)
+    if off.size:
+        k = int(off[0])
+        raise SignalFileError(table.path, table.lines[k], (
+            f"non-uniform sampling: time {times[k]:.10g} s is "
+            f"{abs(times[k] - grid[k]) / step:.2g} steps off the uniform grid of step "
+            f"{step:.6g} s through the first and last samples (at most {tolerance:g} "
+            f"allowed): the record must be uniformly sampled"))
+    return grid, {name: _parse_column(table, index) * scales[name]
+                  for name, index in indices.items()}
 
 
 # ---------------------------------------------------------------------------------------

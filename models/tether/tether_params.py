@@ -6,11 +6,88 @@ metadata; the FMU wrapper exposes exactly these, and every error message uses th
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from models.errors import ParameterError
 from models.parameter_fields import check_fields
 from models.parameter_fields import parameter as _p
+
+MIN_MAX_STEP = 1.0e-5
+"""Smallest accepted ``solver.max_step`` [s] (see :func:`max_step_bounds`)."""
+SUBSTEP_COST_PER_ELEMENT = 40e-9
+"""Measured wall time [s] of one HHT-α substep per tether element (2 µs at N = 50)."""
+FIRST_MODE_PERIOD_ERROR = 0.01
+"""Largest accepted HHT-α period error of the first axial mode (1 %)."""
+
+
+def _down(value: float) -> float:
+    """``value`` rounded down to 3 significant digits (a quoted upper bound that holds)."""
+    scale = 10.0 ** (math.floor(math.log10(value)) - 2)
+    return round(math.floor(value / scale * (1.0 + 1e-12)) * scale, 12)
+
+
+def hht_period_error_coefficient(alpha: float) -> float:
+    """c(α) of the HHT-α period error ΔT/T ≈ c(α)·(ω·h)² of an undamped mode of circular
+    frequency ω integrated with step h: c = 1/12 − α/4 − 3α²/8.
+
+    The leading term of the phase of the amplification matrix of HHT-α (β = (1 − α)²/4,
+    γ = 1/2 − α) on ü + ω²u = 0: 1/12 at α = 0 (the trapezoidal rule), 0.0949 at the
+    default −0.05, 1/8 at −1/3.  Up to ω·h = 0.35 the exact error is within 1.5 % of
+    this (slightly below it), so bounds drawn from it are on the safe side.
+    """
+    return 1.0 / 12.0 - alpha / 4.0 - 3.0 * alpha * alpha / 8.0
+
+
+def first_mode_frequency(length: float, mass_per_length: float, axial_stiffness: float,
+                         tip_mass: float) -> float:
+    """Lowest axial natural frequency [Hz] of a uniform rod fixed at the top with a mass
+    ``tip_mass`` at its end: β·tan β = m·L/M, f = β·c/(2πL), c = √(EA/m).
+
+    The same closed form as models.tether.tether_analytic.rod_tip_mass_frequencies
+    (which the FMU does not bundle), solved here by bisection of β·sin β − (mL/M)·cos β,
+    increasing on (0, π/2).  ROPOS at 1730 m: 0.264 Hz (period 3.79 s).
+    """
+    ratio = mass_per_length * length / tip_mass
+    low, high = 0.0, 0.5 * math.pi
+    for _ in range(80):
+        middle = 0.5 * (low + high)
+        if middle * math.sin(middle) - ratio * math.cos(middle) < 0.0:
+            low = middle
+        else:
+            high = middle
+    return 0.5 * (low + high) * math.sqrt(axial_stiffness / mass_per_length) / (2.0 * math.pi * length)
+
+
+def max_step_bounds(params: "TetherCageParameters") -> tuple[float, float, float]:
+    """(lowest, highest accepted ``solver.max_step`` [s], first-mode frequency [Hz]).
+
+    Highest: the step h at which HHT-α lengthens the period of the first axial mode f₁
+    (the cage bouncing on the tether's stretch, :func:`first_mode_frequency` with the
+    lightest cage mass the wake allows) by ``FIRST_MODE_PERIOD_ERROR`` (1 %):
+    h = √(0.01/c(α))/(2π f₁), :func:`hht_period_error_coefficient`; that is about 19
+    steps per period at α = −0.05 (0.1956 s for ROPOS at 1730 m, 23 ms at 30 m, 9.5 ms at
+    5 m: the default 10 ms is rejected below L = 5.57 m).  A coarser step degrades the
+    mode the wave-band response and the calibration rest on without any warning (1 s at
+    1730 m: +26 % by the formula, +21 % exactly).  Higher modes need finer steps
+    by the same rule (the 4th, 3.4 Hz at 1730 m: 0.4 % at the default 10 ms).
+
+    Lowest: ``MIN_MAX_STEP`` = 1e-5 s, a cost bound.  Every substep costs about 40 ns
+    per element (2 µs at the default 50; implicit, O(N)), so at 1e-5 s a simulated
+    second takes about 0.2 s with 50 elements and the 1200 s main job 4 minutes; at
+    1e-6 s it is 40 minutes, which looks like a hang.  Nothing the model resolves needs
+    a finer step: the fastest motion a lumped chain can represent, its highest element
+    mode at ω = 2c/l, has ω·h ≤ 1 at 1e-5 s for every element with a strain-wave travel
+    time l/c ≥ 20 µs (the default element's is 8.9 ms; 30 m in 50 elements: 154 µs), and
+    shorter elements' modes are discretisation artefacts HHT-α damps anyway.
+    """
+    tip_mass = params.cage_mass + params.rov_mass + min(0.0, params.wake_added_mass_down,
+                                                         params.wake_added_mass_up)
+    frequency = first_mode_frequency(params.length, params.mass_per_length,
+                                     params.axial_stiffness, tip_mass)
+    highest = math.sqrt(FIRST_MODE_PERIOD_ERROR / hht_period_error_coefficient(params.hht_alpha)) \
+        / (2.0 * math.pi * frequency)
+    return MIN_MAX_STEP, highest, frequency
 
 
 @dataclass
@@ -60,9 +137,11 @@ class TetherCageParameters:
     water_density: float = _p("water.density", "kg/m3", "Sea water density rho_w", 1025.0, positive=True)
     gravity: float = _p("gravity", "m/s2", "Acceleration of gravity (checks W < m*g)", 9.81, positive=True)
     max_step: float = _p("solver.max_step", "s",
-                         "Largest internal integration step; communication steps are divided to fit. A mode "
-                         "of frequency f has a period error of about (2*pi*f*dt)^2/12: 0.4 % at 3.4 Hz "
-                         "with 10 ms",
+                         "Largest internal integration step; communication steps are divided to fit. "
+                         "HHT-alpha lengthens the period of a mode of frequency f by about "
+                         "(1/12 - alpha/4 - 3 alpha^2/8)*(2*pi*f*dt)^2 (0.4 % at 3.4 Hz with 10 ms). "
+                         "Checked: 1e-5 s <= solver.max_step <= the step that keeps the first axial mode's "
+                         "period error below 1 % (about 1/19 of its period: 0.195 s for ROPOS at 1730 m)",
                          0.01, positive=True)
     hht_alpha: float = _p("solver.hht_alpha", "",
                           "HHT-alpha numerical damping of unresolved element modes, in [-1/3, 0] "
@@ -82,3 +161,18 @@ class TetherCageParameters:
                          ("wake.added_mass_up", self.wake_added_mass_up)):
             if self.cage_mass + self.rov_mass + dm <= 0.0:
                 raise ParameterError(name, f"leaves a cage mass <= 0 ({self.cage_mass + self.rov_mass + dm:g} kg)")
+        lowest, highest, frequency = max_step_bounds(self)
+        if self.max_step < lowest:
+            raise ParameterError("solver.max_step",
+                                 f"{self.max_step:g} s is below the {lowest:g} s floor: a substep costs about "
+                                 f"{1e9 * SUBSTEP_COST_PER_ELEMENT:g} ns per element, so every simulated second "
+                                 f"would take about {SUBSTEP_COST_PER_ELEMENT * self.elements / self.max_step:.2g} s "
+                                 f"with {self.elements} elements, for no accuracy the model can show")
+        if self.max_step > highest:
+            coefficient = hht_period_error_coefficient(self.hht_alpha)
+            error = coefficient * (2.0 * math.pi * frequency * self.max_step) ** 2
+            raise ParameterError("solver.max_step",
+                                 f"{self.max_step:g} s is too coarse for the first axial mode ({frequency:.3g} Hz, "
+                                 f"period {1.0 / frequency:.3g} s, of the tether with the cage at its end): "
+                                 f"HHT-alpha would lengthen its period by about {100.0 * error:.3g} %; at most "
+                                 f"{_down(highest):g} s keeps that below {100.0 * FIRST_MODE_PERIOD_ERROR:g} %")
