@@ -23,6 +23,7 @@ from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
 
 _HEAVE, _VELOCITY, _ACCELERATION = range(3)
+_isfinite = math.isfinite
 
 WARNING_CATEGORY = "logStatusWarning"
 """Log category of the model's warnings (fmi2Warning): inconsistent sheave inputs, solver trouble."""
@@ -66,6 +67,12 @@ class TetherCage(Fmi2Slave):
         self.output("solver.newton_failures", Integer, lambda: self.model.newton_failures,
                     description="Solver substeps whose Newton iteration reached its iteration limit so far "
                                 "(should stay 0; if not, make solver.max_step smaller)")
+        # the outputs of each type from one call of the model (fmi2Get*, every step)
+        self._outputs_from_step = False
+        self.output_block(Real, ["tension.top", "tension.cage", "cage.depth", "cage.heave", "cage.heave_velocity",
+                                 "cage.heave_acceleration"], self._real_outputs)
+        self.output_block(Integer, ["snap.count", "solver.newton_failures"], lambda: self.model.integer_outputs())
+        self.output_block(Boolean, ["tether.slack"], lambda: [self.model.slack])
         # registered after the older variables, whose value references so stay what they were
         self.derive_velocity = False
         self.add(Boolean("ship.derive_velocity", causality=Fmi2Causality.parameter,
@@ -77,6 +84,7 @@ class TetherCage(Fmi2Slave):
                          setter=lambda v: setattr(self, "derive_velocity", v)))
 
     def exit_initialization_mode(self):
+        self._outputs_from_step = False
         params = TetherCageParameters(**self.values)
         try:
             self.model = TetherCageModel(params)
@@ -87,25 +95,35 @@ class TetherCage(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         heave, velocity, acceleration = self.inputs
-        unused = [("ship.heave_velocity", velocity)] if self.derive_velocity else []
-        if not self.use_acceleration_input:
-            unused.append(("ship.heave_acceleration", acceleration))
-        for name, value in unused:
-            if not math.isfinite(value):
-                # unused by the model, but a non-finite input is the host's error all the same
-                self.fail(name, f"input is {value!r} at t = {current_time:g} s; the step was not taken")
+        derive, measured = self.derive_velocity, self.use_acceleration_input
+        # inputs the model does not use: a non-finite one is the host's error all the same
+        if derive and not _isfinite(velocity):
+            self.fail("ship.heave_velocity", f"input is {velocity!r} at t = {current_time:g} s; the step was not taken")
+        if not measured and not _isfinite(acceleration):
+            self.fail("ship.heave_acceleration",
+                      f"input is {acceleration!r} at t = {current_time:g} s; the step was not taken")
+        self._outputs_from_step = False
         try:
-            warnings = self.model.step(step_size, heave, None if self.derive_velocity else velocity,
-                                       acceleration if self.use_acceleration_input else None)
+            warnings = self.model.step(step_size, heave, None if derive else velocity,
+                                       acceleration if measured else None)
         except ModelInputError as err:
             self.fail(err.name, f"{err.problem} at t = {current_time:g} s; the step was not taken")
-        for name, problem in warnings:
-            self.log(f"{self.instance_name}: {name}: in the step from t = {current_time:g} s, {problem}",
-                     Fmi2Status.warning, WARNING_CATEGORY)
+        self._outputs_from_step = True
+        if warnings:
+            for name, problem in warnings:
+                self.log(f"{self.instance_name}: {name}: in the step from t = {current_time:g} s, {problem}",
+                         Fmi2Status.warning, WARNING_CATEGORY)
         return True
+
+    def _real_outputs(self) -> list[float]:
+        """The Real outputs as the model's last step left them (``last_step_outputs``) while
+        the model has not changed since (``_outputs_from_step``: set by ``do_step``, cleared
+        by all else that changes the model), else as the model computes them now."""
+        return self.model.last_step_outputs.tolist() if self._outputs_from_step else self.model.real_outputs()
 
     def model_state(self):
         return self.model.get_state()
 
     def restore_model_state(self, arrays):
+        self._outputs_from_step = False
         self.model.set_state(arrays)

@@ -13,12 +13,25 @@ state holds only registered variables (as JSON). ``ProjectSlave`` fills those ga
   (no pickle), so a restored run continues bit for bit.
 * ``fail`` logs an error naming the variable (category ``logModelError``) and raises, so
   the host sees the call fail (fmi2Error once the status shim is installed).
+* ``get_real``/``set_real`` (and the Integer and Boolean ones) are pythonfmu's, made
+  cheap per call (issue 14). pythonfmu looks every value reference up in ``self.vars``,
+  checks its type with ``isinstance`` and appends to a list, variable by variable, on
+  every fmi2Get/fmi2Set. ``ProjectSlave`` keeps, per type, tables from value reference
+  to getter and setter (filled by ``register_variable``) and turns each list of
+  references into a "plan", remembered (hosts ask for the same references every step):
+  the getters' values in a list; one call of an ``output_block`` (a function giving
+  several outputs at once) when the references are outputs of a block; one slice
+  assignment for inputs in consecutive places of one store (``input``). Anything the
+  tables do not hold (an unknown reference, one of another type, a variable without a
+  setter) goes to pythonfmu's method, which raises its error: values and errors are
+  pythonfmu's.
 """
 from __future__ import annotations
 
 import io
 import json
 from dataclasses import fields
+from functools import partial
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
@@ -35,6 +48,45 @@ _BASE_UNITS = {
     "N.m/rad": dict(kg=1, m=2, s=-2, rad=-1), "W": dict(kg=1, m=2, s=-3), "J": dict(kg=1, m=2, s=-2),
     "N.s/m": dict(kg=1, s=-1), "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1),
 }
+
+
+_KINDS = (Real, Integer, Boolean)   # String get/set stay pythonfmu's (not per step)
+_CONVERT = {Real: float, Integer: int, Boolean: bool}
+_PYTHONFMU_GET = {Real: Fmi2Slave.get_real, Integer: Fmi2Slave.get_integer, Boolean: Fmi2Slave.get_boolean}
+_PYTHONFMU_SET = {Real: Fmi2Slave.set_real, Integer: Fmi2Slave.set_integer, Boolean: Fmi2Slave.set_boolean}
+_MAX_PLANS = 256
+
+
+def _each(getters, convert):
+    """pythonfmu's get_*: every getter called, its value converted."""
+    return lambda: [convert(get()) for get in getters]
+
+
+def _select(reader, index):
+    """Values ``index`` of one call of a block's reader."""
+    return lambda: (lambda values: [values[i] for i in index])(reader())
+
+
+def _set_each(setters):
+    """pythonfmu's set_*: the setters called in order, with as many values as there are."""
+    def plan(values):
+        for set_value, value in zip(setters, values):
+            set_value(value)
+    return plan
+
+
+def _set_slice(store, first, count, each):
+    """Inputs in consecutive places of one store: one slice assignment of the list of
+    values (``each`` for anything else, e.g. fewer values than references, which
+    pythonfmu's zip accepts)."""
+    stop = first + count
+
+    def plan(values):
+        if type(values) is list and len(values) == count:
+            store[first:stop] = values
+        else:
+            each(values)
+    return plan
 
 
 class ModelFailure(RuntimeError):
@@ -55,8 +107,33 @@ class ProjectSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.units: dict[str, str] = {}
+        # per type: value reference -> getter / setter, the output blocks, the remembered plans
+        # of get_* and set_* calls (see the module docstring)
+        self._getters = {kind: {} for kind in _KINDS}
+        self._setters = {kind: {} for kind in _KINDS}
+        self._blocks = {kind: [] for kind in _KINDS}
+        self._slots: dict[int, tuple[list, int]] = {}       # inputs: value reference -> (store, index)
+        self._plans = {kind: {} for kind in _KINDS}
+        self._set_plans = {kind: {} for kind in _KINDS}
+        self._real_plans, self._real_set_plans = self._plans[Real], self._set_plans[Real]
+        self._integer_plans, self._integer_set_plans = self._plans[Integer], self._set_plans[Integer]
+        self._boolean_plans, self._boolean_set_plans = self._plans[Boolean], self._set_plans[Boolean]
 
     # ------------------------------------------------------------- variables
+    def register_variable(self, var, nested: bool = True):
+        super().register_variable(var, nested)
+        vr = var.value_reference
+        for kind in _KINDS:
+            if isinstance(var, kind):
+                self._getters[kind][vr] = var.getter
+                if var.setter is not None:
+                    self._setters[kind][vr] = var.setter
+        self._forget_plans()
+
+    def _forget_plans(self) -> None:
+        for plans in (*self._plans.values(), *self._set_plans.values()):
+            plans.clear()
+
     def add(self, var, unit: str = ""):
         """Register ``var``; remember its unit (Real variables only)."""
         self.register_variable(var, nested=False)
@@ -87,9 +164,92 @@ class ProjectSlave(Fmi2Slave):
 
     def input(self, name: str, store: list, index: int, unit: str, description: str):
         """Register a continuous Real input kept in ``store[index]`` (start 0)."""
-        return self.add(Real(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
-                             start=0.0, description=description, getter=lambda: store[index],
-                             setter=lambda v: store.__setitem__(index, v)), unit=unit)
+        var = self.add(Real(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+                            start=0.0, description=description, getter=partial(store.__getitem__, index),
+                            setter=partial(store.__setitem__, index)), unit=unit)
+        self._slots[var.value_reference] = (store, index)
+        self._forget_plans()
+        return var
+
+    # ------------------------------------------------- fmi2Get/fmi2Set, fast
+    def output_block(self, kind, names, reader) -> None:
+        """Let one call of ``reader()`` give the values of the registered ``kind`` (Real,
+        Integer or Boolean) variables ``names``: a list in that order, each value exactly
+        what pythonfmu's getter of that variable would give after its conversion (float,
+        int, bool). An fmi2Get of those variables, or of any selection of them, then calls
+        ``reader`` once instead of a getter per variable."""
+        by_name = {var.name: vr for vr, var in self.vars.items() if isinstance(var, kind)}
+        missing = [name for name in names if name not in by_name]
+        if missing:
+            raise ValueError(f"output_block: no {kind.__name__} variables {missing}")
+        self._blocks[kind].append(({by_name[name]: i for i, name in enumerate(names)}, reader))
+        self._forget_plans()
+
+    def _plan(self, kind, vrs):
+        """A function of no arguments giving pythonfmu's ``get_<kind>(vrs)``, remembered per
+        ``vrs`` (hosts ask for the same references every step)."""
+        vrs = list(vrs)
+        getters = self._getters[kind]
+        if not all(vr in getters for vr in vrs):
+            return partial(_PYTHONFMU_GET[kind], self, vrs)     # pythonfmu's error, not remembered
+        for positions, reader in self._blocks[kind]:
+            if vrs and all(vr in positions for vr in vrs):
+                index = [positions[vr] for vr in vrs]
+                plan = reader if index == list(range(len(positions))) else _select(reader, index)
+                break
+        else:
+            plan = _each(tuple(getters[vr] for vr in vrs), _CONVERT[kind])
+        return self._remember(self._plans[kind], vrs, plan)
+
+    def _set_plan(self, kind, vrs):
+        """A function of the values doing pythonfmu's ``set_<kind>(vrs, values)``,
+        remembered per ``vrs``."""
+        vrs = list(vrs)
+        setters = self._setters[kind]
+        if not all(vr in setters for vr in vrs):
+            return partial(_PYTHONFMU_SET[kind], self, vrs)     # pythonfmu's error, not remembered
+        each = _set_each(tuple(setters[vr] for vr in vrs))
+        slots = [self._slots.get(vr) for vr in vrs]
+        plan = each
+        if vrs and None not in slots:
+            store, first = slots[0]
+            if all(slot[0] is store and slot[1] == first + i for i, slot in enumerate(slots)):   # one slice
+                plan = _set_slice(store, first, len(vrs), each)
+        return self._remember(self._set_plans[kind], vrs, plan)
+
+    @staticmethod
+    def _remember(plans: dict, vrs: list, plan):
+        if len(plans) < _MAX_PLANS:
+            plans[tuple(vrs)] = plan
+        return plan
+
+    # pythonfmu's semantics: values converted as pythonfmu converts them; set_* in order;
+    # whatever the tables lack goes to pythonfmu's method, which gives its error (KeyError
+    # for an unknown reference, TypeError for one of another type or without a setter),
+    # having set the values before it, as it would.
+    def get_real(self, vrs):
+        plan = self._real_plans.get(tuple(vrs))
+        return (plan or self._plan(Real, vrs))()
+
+    def get_integer(self, vrs):
+        plan = self._integer_plans.get(tuple(vrs))
+        return (plan or self._plan(Integer, vrs))()
+
+    def get_boolean(self, vrs):
+        plan = self._boolean_plans.get(tuple(vrs))
+        return (plan or self._plan(Boolean, vrs))()
+
+    def set_real(self, vrs, values):
+        plan = self._real_set_plans.get(tuple(vrs))
+        (plan or self._set_plan(Real, vrs))(values)
+
+    def set_integer(self, vrs, values):
+        plan = self._integer_set_plans.get(tuple(vrs))
+        (plan or self._set_plan(Integer, vrs))(values)
+
+    def set_boolean(self, vrs, values):
+        plan = self._boolean_set_plans.get(tuple(vrs))
+        (plan or self._set_plan(Boolean, vrs))(values)
 
     # ---------------------------------------------------------------- errors
     def fail(self, name: str, problem: str):

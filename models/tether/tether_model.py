@@ -39,12 +39,14 @@ from __future__ import annotations
 import io
 import math
 
+import numba
 import numpy as np
 from scipy.linalg import eigh_tridiagonal
 
 from models.tether import tether_kernel as K
 from models.tether.cage_wake import RELEASES_PER_DECAY_TIME, new_parcels
 from models.errors import InputError, ParameterError
+from models.jit import njit
 from models.tether.tether_layout import TetherLayout
 from models.tether.tether_params import TetherCageParameters
 
@@ -79,6 +81,11 @@ _H_TIME, _H_PREV_V, _H_PREV_STEP, _H_HAS_PREV, _H_HEAVE, _H_VEL, _H_ACC = range(
  _I_PATH, _I_HEAVE_MIN, _I_HEAVE_MAX, _I_PATH_MIN, _I_PATH_MAX, _I_MISMATCH, _I_WARNED) = range(15)
 _N_SHEAVE = 15
 
+# bound once for the per-step path (``TetherCageModel.step``, ``real_outputs``, ``integer_outputs``)
+_isfinite = math.isfinite
+_NAN = math.nan
+_S_NEWTON_FAIL, _S_TOP, _S_CAGE_T, _S_SNAPS = K.S_NEWTON_FAIL, K.S_TOP, K.S_CAGE_T, K.S_SNAPS
+
 
 def sheave_acceleration(velocity, previous_velocity, previous_step):
     """Backward-difference estimate of the sheave acceleration (m/s²) from velocity samples."""
@@ -104,6 +111,66 @@ def heave_rate(heave, heave_1, heave_2, step_1, step_2):
     a, b = step_1, step_2
     return (heave * (2.0 * a + b) / (a * (a + b)) - heave_1 * (a + b) / (a * b)
             + heave_2 * a / (b * (a + b)))
+
+
+@njit
+def _step_core(step_size, step_size_squared, max_step, heave, velocity, acceleration, length, bottom,
+               u, v, a, force, tens, el, fext, mdiag, moff, prm, parcels, st, wk, host, out):
+    """The compiled part of ``TetherCageModel.step``: the sheave acceleration (given, or,
+    ``acceleration`` NaN, the backward difference of the velocity samples,
+    :func:`sheave_acceleration`, 0 on the first step), the substeps (``_substeps``), the
+    kernel's ``advance``, the host scalars, and the six Real outputs after the step into
+    ``out`` (as ``TetherCageModel.real_outputs``; ``length``, ``bottom``: its constants).
+    Returns True when the solver's first Newton failure happened in this step. The same
+    arithmetic in the same order as the Python it replaced (``step_size_squared`` is the
+    caller's ``step_size ** 2``), so bit for bit its results; compiled because NumPy scalar
+    access from Python (``host``, ``st``, the outputs) costs ~0.1 µs an element, and
+    there were ten a step (issue 14)."""
+    if acceleration == acceleration:
+        acc = acceleration
+    elif host[_H_HAS_PREV] == 0.0:
+        acc = 0.0
+    else:
+        acc = (velocity - host[_H_PREV_V]) / host[_H_PREV_STEP]
+    n_sub = math.ceil(step_size / max_step - 1e-9)
+    if n_sub < 1:
+        n_sub = 1
+    dt = step_size / n_sub
+    failures = st[K.S_NEWTON_FAIL]
+    K.advance(n_sub, dt, -velocity, -acc, u, v, a, force, tens, el, fext, mdiag, moff, prm, parcels, st, wk)
+    host[_H_TIME] += step_size
+    host[_H_PREV_V] = velocity
+    host[_H_PREV_STEP] = step_size
+    host[_H_HAS_PREV] = 1.0
+    host[_H_HEAVE] = heave + velocity * step_size + 0.5 * acc * step_size_squared
+    host[_H_VEL] = velocity + acc * step_size
+    host[_H_ACC] = acc
+    n = tens.shape[0]
+    out[0] = st[K.S_TOP]
+    out[1] = st[K.S_CAGE_T]
+    out[2] = length + u[n]
+    out[3] = host[_H_HEAVE] - (u[n] - bottom)
+    out[4] = host[_H_VEL] - v[n]
+    out[5] = host[_H_ACC] - a[n]
+    return failures == 0.0 and st[K.S_NEWTON_FAIL] > 0.0
+
+
+_step_core_entry = None
+"""``_step_core``'s compiled entry point for float64 scalars and the model's arrays (see
+``_step_core_compiled``)."""
+
+
+def _step_core_compiled(model) -> object:
+    """The compiled entry point of ``_step_core`` for eight float64 scalars and ``model``'s
+    arrays (``Dispatcher.compile``: the cached code). numba's dispatcher works out the
+    types of all 23 arguments on every call, 0.45 µs here (issue 14); the model's arrays
+    are float64 of fixed layout from construction on (``set_state`` copies into them),
+    and the entry point takes any real scalar as a float64, as the code does with it."""
+    global _step_core_entry
+    arrays = (model.u, model.v, model.a, model.force, model.tens, model.el, model.fext, model.mdiag,
+              model.moff, model.prm, model.parcels, model.st, model.wk, model.host, model.last_step_outputs)
+    _step_core_entry = _step_core.compile(tuple(numba.typeof(x) for x in (0.0,) * 8 + arrays))
+    return _step_core_entry
 
 
 class TetherCageModel:
@@ -214,13 +281,6 @@ class TetherCageModel:
         n_sub = max(1, math.ceil(step_size / self.params.max_step - 1e-9))
         return n_sub, step_size / n_sub
 
-    def _acceleration(self, velocity: float, acceleration: float | None) -> float:
-        if acceleration is not None:
-            return acceleration
-        if self.host[_H_HAS_PREV] == 0.0:
-            return 0.0
-        return sheave_acceleration(velocity, self.host[_H_PREV_V], self.host[_H_PREV_STEP])
-
     def _derived_velocity(self, heave: float) -> float:
         s = self.sheave
         if s[_I_SAMPLES] == 0.0:
@@ -289,12 +349,20 @@ class TetherCageModel:
         Returns the warnings the step raised, as (variable name, text) pairs: the velocity
         input failing its check against the heave input (``ship.heave_velocity``) and the
         first Newton failure of the solver (``solver.newton_failures``), each once.
+
+        The FMU's per-step path (issue 14): the sheave acceleration, the substeps, the
+        kernel and the host scalars are one compiled call (``_step_core``, by its entry
+        point), which also leaves ``real_outputs()`` as of the end of the step in
+        ``last_step_outputs`` (six floats, rewritten by every step and by nothing else:
+        ``reset``, ``set_state`` and ``run`` leave it as it was).
         """
-        for name, value in (("ship.heave", heave), ("ship.heave_velocity", heave_velocity),
-                            ("ship.heave_acceleration", heave_acceleration)):
-            if value is not None and not math.isfinite(value):
-                raise InputError(name, f"must be finite, got {value!r}")
-        if not (step_size > 0.0 and math.isfinite(step_size)):
+        if heave is not None and not _isfinite(heave):
+            raise InputError("ship.heave", f"must be finite, got {heave!r}")
+        if heave_velocity is not None and not _isfinite(heave_velocity):
+            raise InputError("ship.heave_velocity", f"must be finite, got {heave_velocity!r}")
+        if heave_acceleration is not None and not _isfinite(heave_acceleration):
+            raise InputError("ship.heave_acceleration", f"must be finite, got {heave_acceleration!r}")
+        if not (step_size > 0.0 and _isfinite(step_size)):
             raise InputError("step_size", f"must be > 0 and finite, got {step_size!r}")
         warnings = []
         if heave_velocity is None:
@@ -304,24 +372,24 @@ class TetherCageModel:
             mismatch = self._check_velocity(heave, heave_velocity)
             if mismatch:
                 warnings.append(("ship.heave_velocity", mismatch))
-        acc = self._acceleration(heave_velocity, heave_acceleration)
-        n_sub, dt = self._substeps(step_size)
-        failures = self.st[K.S_NEWTON_FAIL]
-        K.advance(n_sub, dt, -heave_velocity, -acc, self.u, self.v, self.a, self.force, self.tens,
-                  self.el, self.fext, self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk)
-        if failures == 0.0 and self.st[K.S_NEWTON_FAIL] > 0.0:
+        try:
+            length, bottom = self._output_constants
+            out = self.last_step_outputs
+        except AttributeError:
+            length, bottom = self._output_constants = self._constants_of_outputs()
+            out = self.last_step_outputs = np.zeros(6)
+        core = _step_core_entry or _step_core_compiled(self)
+        if core(step_size, step_size ** 2, self.params.max_step, heave, heave_velocity,
+                _NAN if heave_acceleration is None else heave_acceleration, length, bottom, self.u, self.v,
+                self.a, self.force, self.tens, self.el, self.fext, self.mdiag, self.moff, self.prm, self.parcels,
+                self.st, self.wk, self.host, out):
+            n_sub, dt = self._substeps(step_size)
             warnings.append(("solver.newton_failures", (
                 f"the tether solver's Newton iteration reached its limit of {NEWTON_MAX_ITER} iterations "
                 f"in {self.newton_failures} of {n_sub} substeps of {dt:g} s (counted in "
                 "solver.newton_failures); the results may be inaccurate from here: make solver.max_step "
                 f"(now {self.params.max_step:g} s) smaller. (Warned once.)")))
         self._remember(heave, heave_velocity, step_size)
-        h = self.host
-        h[_H_TIME] += step_size
-        h[_H_PREV_V], h[_H_PREV_STEP], h[_H_HAS_PREV] = heave_velocity, step_size, 1.0
-        h[_H_HEAVE] = heave + heave_velocity * step_size + 0.5 * acc * step_size ** 2
-        h[_H_VEL] = heave_velocity + acc * step_size
-        h[_H_ACC] = acc
         return warnings
 
     def run(self, step_size: float, heave: np.ndarray, heave_velocity: np.ndarray,
@@ -388,12 +456,20 @@ class TetherCageModel:
     @property
     def cage_depth(self) -> float:
         """Depth of the cage below the sheave (m, + down)."""
-        return float(self.layout.total_length + self.u[self.n_elements])
+        try:
+            length, _ = self._output_constants
+        except AttributeError:
+            length, _ = self._output_constants = self._constants_of_outputs()
+        return float(length + self.u[self.n_elements])
 
     @property
     def cage_heave(self) -> float:
         """Cage heave from its static position (m, up)."""
-        return float(self.host[_H_HEAVE] - (self.u[self.n_elements] - self.static_displacement[-1]))
+        try:
+            _, bottom = self._output_constants
+        except AttributeError:
+            _, bottom = self._output_constants = self._constants_of_outputs()
+        return float(self.host[_H_HEAVE] - (self.u[self.n_elements] - bottom))
 
     @property
     def cage_heave_velocity(self) -> float:
@@ -405,6 +481,25 @@ class TetherCageModel:
         """Cage heave acceleration (m/s², up)."""
         return float(self.host[_H_ACC] - self.a[self.n_elements])
 
+    def real_outputs(self) -> list[float]:
+        """``[top_tension, cage_tension, cage_depth, cage_heave, cage_heave_velocity,
+        cage_heave_acceleration]`` in one call, each exactly what its property gives (the
+        same expressions; the FMU's fmi2GetReal of its Real outputs)."""
+        st, host, n = self.st, self.host, self.n_elements
+        try:
+            length, bottom = self._output_constants
+        except AttributeError:
+            length, bottom = self._output_constants = self._constants_of_outputs()
+        u_n = self.u.item(n)
+        return [st.item(_S_TOP), st.item(_S_CAGE_T), length + u_n, host.item(_H_HEAVE) - (u_n - bottom),
+                host.item(_H_VEL) - self.v.item(n), host.item(_H_ACC) - self.a.item(n)]
+
+    def _constants_of_outputs(self) -> tuple[float, float]:
+        """(unstretched length, static displacement of the cage node), summed and read once
+        (``layout.total_length`` is a sum, ``item(-1)`` 0.35 µs): the outputs are read every
+        step."""
+        return self.layout.total_length, self.static_displacement.item(-1)
+
     @property
     def slack(self) -> bool:
         """Some element is slack now."""
@@ -414,6 +509,12 @@ class TetherCageModel:
     def snap_count(self) -> int:
         """Snap events so far (see the module docstring)."""
         return int(self.st[K.S_SNAPS])
+
+    def integer_outputs(self) -> list[int]:
+        """``[snap_count, newton_failures]`` in one call, as the properties give them (the
+        FMU's fmi2GetInteger of its Integer outputs)."""
+        st = self.st
+        return [int(st.item(_S_SNAPS)), int(st.item(_S_NEWTON_FAIL))]
 
     OUTPUTS = ("top_tension", "cage_tension", "cage_depth", "cage_heave", "cage_heave_velocity",
                "cage_heave_acceleration", "slack", "snap_count")
