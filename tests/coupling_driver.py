@@ -5,7 +5,7 @@ writes arrays to ``spec["out"]`` (.npz).
 Scenarios: ``harness`` (harness.runs.coupling masters, each of ``spec["masters"]``),
 ``failure`` (each master with ``spec``'s parameters, expected to fail: its FmuError),
 ``libcosim`` (build/fmu/OspSystemStructure.xml in libcosimpy: portable_driver.py's),
-``fmpy_ssp`` (fmpy on the .ssp). Only ``harness.runs.coupling`` of the project is imported (it imports fmpy only),
+``fmpy_ssp`` (fmpy's simulate_ssp on the .ssp). Only ``harness.runs.coupling`` of the project is imported (it imports fmpy only),
 so the FMUs run their bundled ``models``.
 """
 from __future__ import annotations
@@ -43,22 +43,25 @@ def scenario_harness(spec):
 
 
 def scenario_fmpy_ssp(spec):
-    """fmpy.simulate_fmu on the .ssp, then fmpy.ssp.simulation.simulate_ssp (calm water,
-    the SSD's defaults); report what each did."""
-    import fmpy
-    result = {}
-    try:
-        fmpy.simulate_fmu(spec["ssp"], stop_time=spec["duration"], output_interval=spec["dt"])
-        result["simulate_fmu"] = "ran"
-    except Exception as err:
-        result["simulate_fmu"] = f"{type(err).__name__}: {err}"[:300]
-    try:
-        from fmpy.ssp.simulation import simulate_ssp
-        rows = simulate_ssp(spec["ssp"], stop_time=spec["duration"], step_size=spec["dt"])
-        result["simulate_ssp"] = "ran"
-        result["simulate_ssp_final"] = {name: float(rows[name][-1]) for name in rows.dtype.names}
-    except Exception as err:
-        result["simulate_ssp"] = f"{type(err).__name__}: {err}"[:300]
+    """fmpy.ssp.simulation.simulate_ssp on the .ssp (the SSD's defaults: calm water), once
+    as it is and once per entry of ``spec["acceleration_input"]`` with
+    ``tether.ship.use_acceleration_input`` passed explicitly as fmpy's ``parameter_set``.
+    Every run's connector values by row go to ``spec["out"]`` (``<run>.<connector>``);
+    returns the row count and the connectors per run. An exception fails the scenario
+    (and the test): nothing is caught here."""
+    from types import SimpleNamespace
+
+    from fmpy.ssp.simulation import simulate_ssp
+    runs = {"as_is": None}
+    runs.update({f"explicit_{bool(value)}".lower(): SimpleNamespace(parameters=[SimpleNamespace(
+        name="tether.ship.use_acceleration_input", value=bool(value))]) for value in spec["acceleration_input"]})
+    out, result = {}, {}
+    for name, parameter_set in runs.items():
+        rows = simulate_ssp(spec["ssp"], stop_time=spec["duration"], step_size=spec["dt"],
+                            parameter_set=parameter_set)
+        result[name] = {"rows": len(rows), "connectors": list(rows.dtype.names)}
+        out.update({f"{name}.{column}": rows[column] for column in rows.dtype.names})
+    np.savez(spec["out"], **out)
     return result
 
 

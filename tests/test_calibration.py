@@ -148,18 +148,52 @@ def test_cage_coefficient_coverage_and_heave_up_conversion():
 # ---------------------------------------------------------------------------------------
 
 def test_wave_speed_from_echo_times_with_a_missing_echo():
+    """The least-squares interval of c from echo times (echo 3 not picked, 2 ms timing
+    jitter): over 2000 jitter seeds it holds the true c in 95 % of them within ±3
+    binomial σ (0.95 ± 0.015); the value is within 0.3 % (2 ms on a 0.89 s round trip
+    over 6 spans is ≈ 0.1 %, one σ)."""
     length = 1730.0
     round_trip = 2 * length / WAVE_SPEED
     rng = np.random.default_rng(5)
     orders = np.array([0, 1, 2, 4, 5, 6])  # echo 3 was not picked
-    times = 627.0 + round_trip * orders + 0.002 * rng.standard_normal(6)
-    c = calibration.wave_speed_from_echoes(times, length, orders=orders)
-    assert c.contains(WAVE_SPEED)
-    assert c.low < c.value < c.high
-    # timing jitter 2 ms on a 0.89 s round trip over 6 spans: ≈ 0.1 %
-    assert c.value == pytest.approx(WAVE_SPEED, rel=0.003)
+    trials, hits = 2000, 0
+    for _ in range(trials):
+        times = 627.0 + round_trip * orders + 0.002 * rng.standard_normal(6)
+        c = calibration.wave_speed_from_echoes(times, length, orders=orders)
+        hits += c.contains(WAVE_SPEED)
+        assert c.low < c.value < c.high
+        assert c.value == pytest.approx(WAVE_SPEED, rel=0.003)
+    low, high = coverage_bounds(trials)
+    assert low < hits / trials < high, hits / trials
     with pytest.raises(ValueError):
         calibration.wave_speed_from_echoes(times[:2], length)
+
+
+def test_echo_spacing_interval_covers_the_true_wave_speed_on_20_deep_records():
+    """The whole echo-spacing calibration (harness.calibration.job.wave_speed_by_echoes:
+    echoes matched through the cage reflection, the interval widened by the termination
+    model's systematic uncertainty) on 20 synthetic deep records made as SyntheticPlan
+    makes them (1730 m, 200 elements, 2.5 ms, the main job's sea × 1.5, 600 s, 1 kN of
+    load-cell noise), each with its own sea seed (1-20) and noise, run with the model
+    directly (tests/echo_coverage.py; the FMU runs the same model). A 95 % interval must
+    hold the true c = sqrt(EA/m) in about 95 % of them: at least 17 of 20, which a
+    correctly calibrated interval misses with probability P(X ≤ 16 | n = 20, p = 0.95) =
+    1.6 %. A record without a usable echo train counts as a miss. Two worker processes
+    (~4 s of model and matching per record)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from echo_coverage import deep_record_estimate
+    with ProcessPoolExecutor(2) as pool:
+        results = list(pool.map(deep_record_estimate, range(1, 21)))
+    assert all(r["snaps"] > 0 for r in results), [r["seed"] for r in results if r["snaps"] == 0]
+    inside = [r for r in results if "value" in r and r["low"] <= r["true"] <= r["high"]]
+    values = np.array([r["value"] for r in results if "value" in r])
+    true = results[0]["true"]
+    print(f"c by echo spacing, 20 deep records: {len(inside)}/20 intervals hold c = {true:.1f} m/s; values "
+          f"{values.min():.1f}-{values.max():.1f} (mean {values.mean():.1f}, {values.mean() / true - 1:+.2%}); "
+          f"mean half-width {np.mean([0.5 * (r['high'] - r['low']) for r in results if 'value' in r]):.1f} m/s; "
+          f"missed: {[(r['seed'], round(r.get('value', float('nan')), 1)) for r in results if r not in inside]}")
+    assert len(inside) >= 17
 
 
 def tip_mass_rod_frequencies(orders, length):

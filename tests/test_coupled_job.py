@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -114,18 +115,50 @@ def test_scenario_command_prints_the_default_case(tmp_path):
 
 @pytest.fixture(scope="module")
 def cli_run(fmus, tmp_path_factory):
-    """tethersim coupled, fresh process: 20 s of the default case at 50 ms."""
+    """tethersim coupled, fresh process: 20 s of the default case at 50 ms; also the wall
+    time of the whole process as this test measured it (s)."""
     work = tmp_path_factory.mktemp("coupled")
     scenario = write(work, f"[run]\nduration = {SHORT}\n", "short.toml")
+    started = time.perf_counter()
     done = tethersim("coupled", scenario, "--vessel-fmu", fmus["vessel"], "--fmu", fmus["tether"],
                      "--no-progress", cwd=work)
+    elapsed = time.perf_counter() - started
     assert done.returncode == 0, done.stderr
     print(f"\n{done.stdout}", end="")
-    return work, done
+    return work, done, elapsed
+
+
+# timeseries.csv holds %.10g: a value x is there to within 5e-10·|x| (half a unit in the 10th
+# significant digit, relative to a leading digit of 1)
+CSV_RELATIVE = 5e-10
+
+
+def interface_work(t, heave, velocity, tension, static):
+    """The work through the sheave [J] from the written time series alone, two ways, with
+    the bound of each that the CSV's rounding allows: the vessel's view, the tension it
+    was given (the tether's at the start of each step, held: Gauss–Seidel) times its own
+    sheave displacement, Σ T_k (h_{k+1} − h_k); the tether's view, the trapezoidal work of
+    its tension on the sheave velocity it followed (the Gauss–Seidel path ends each step
+    at the vessel's end velocity), ∫ T v dt; and the throughput Σ max(0, (T_k − T_0) Δh_k)."""
+    dh = np.diff(heave)
+    vessel = float(np.sum(tension[:-1] * dh))
+    tether = float(np.trapezoid(tension * velocity, t))
+    throughput = float(np.sum(np.clip((tension[:-1] - static) * dh, 0.0, None)))
+    # each product T·Δh: T to 5e-10 relative, Δh to 2 · 5e-10 · max|h| absolute; T·v likewise
+    vessel_bound = 4 * CSV_RELATIVE * (np.sum(np.abs(tension[:-1] * dh))
+                                       + len(dh) * np.max(np.abs(tension)) * np.max(np.abs(heave)))
+    tether_bound = 4 * CSV_RELATIVE * float(np.trapezoid(np.abs(tension * velocity), t))
+    return vessel, tether, throughput, vessel_bound, tether_bound
 
 
 def test_cli_writes_the_results_folder(cli_run):
-    work, done = cli_run
+    """The results folder of the CLI run, and every number of summary.json checked against
+    what the job wrote: the statistics against NumPy on timeseries.csv (to the CSV's
+    rounding, 5e-10 of the largest |x|, doubled), the coupling-error indicator against the
+    interface work computed from the written heave, velocity and tension
+    (:func:`interface_work`, to the rounding bound propagated through the sums), the wall
+    times against the process's own duration measured here."""
+    work, done, elapsed = cli_run
     folder = work / "results" / "short"
     assert done.stdout.splitlines()[0] == f"results: {Path('results/short')}"
     assert sorted(p.name for p in folder.iterdir()) == [
@@ -136,17 +169,11 @@ def test_cli_writes_the_results_folder(cli_run):
     c = summary["coupling"]
     assert c["master"] == "gauss_seidel_path" and c["dt"] == 0.05 and c["duration"] == SHORT
     assert c["static_tension"] == pytest.approx(43200.0 + 25.4 * 1730.0, rel=1e-9)
-    # the coupling-error indicator, consistent with its parts
-    assert c["energy_residual"] == pytest.approx(c["energy_vessel"] - c["energy_tether"], rel=1e-12)
-    assert c["energy_throughput"] > 1e4
-    assert c["energy_residual_relative"] == pytest.approx(c["energy_residual"] / c["energy_throughput"])
-    assert abs(c["energy_residual_relative"]) < 2e-2
     assert summary["steps"] == 400 and summary["simulated_time_s"] == SHORT
-    assert summary["real_time_factor"] == pytest.approx(SHORT / summary["simulation_wall_time_s"])
-    assert summary["wall_time_s"] >= summary["simulation_wall_time_s"] > 0.0
-    assert summary["fmu_setup_wall_time_s"] > 0.0 and summary["loop_wall_time_s"] > 0.0
-    assert summary["fmu_setup_wall_time_s"] + summary["loop_wall_time_s"] <= summary["simulation_wall_time_s"]
-    assert summary["loop_real_time_factor"] == pytest.approx(SHORT / summary["loop_wall_time_s"])
+    # wall times: parts of the process this test timed from outside
+    assert 0.0 < summary["fmu_setup_wall_time_s"] + summary["loop_wall_time_s"] \
+        <= summary["simulation_wall_time_s"] <= summary["wall_time_s"] < elapsed
+    assert SHORT / elapsed < summary["real_time_factor"] <= summary["loop_real_time_factor"]
     assert summary["scenario"]["vessel"]["wave.height"] == 3.0
     echo = load_coupled_scenario(folder / "scenario.toml")
     assert dict(echo.values) == dict(load_coupled_scenario(work / "short.toml").values)
@@ -155,12 +182,40 @@ def test_cli_writes_the_results_folder(cli_run):
     assert list(table) == ["time", *SIGNALS]
     assert units["aframe.heave"] == "m" and units["tension.top"] == "N" and units["motion.pitch"] == "rad"
     assert len(table["time"]) == 401 and table["time"][-1] == pytest.approx(SHORT)
+    assert np.allclose(np.diff(table["time"]), c["dt"], rtol=0, atol=1e-9)
     for name in SIGNALS:
-        stats = summary["statistics"][name]
-        x = table[name]
-        assert stats["rms"] == pytest.approx(np.sqrt(np.mean(x ** 2)), rel=1e-8), name
-        assert stats["max"] == pytest.approx(x.max(), rel=1e-8, abs=1e-12), name
-    assert summary["statistics"]["aframe.heave"]["rms"] == pytest.approx(c["rms_sheave_heave"], rel=1e-12)
+        stats, x = summary["statistics"][name], table[name]
+        expected = {"mean": np.mean(x), "std": np.std(x), "rms": np.sqrt(np.mean(x ** 2)), "min": np.min(x),
+                    "max": np.max(x)}
+        assert set(stats) == set(expected), name
+        tolerance = 2 * CSV_RELATIVE * np.max(np.abs(x)) + 1e-300
+        for key, value in expected.items():
+            assert abs(stats[key] - value) <= tolerance, (name, key, stats[key], value)
+    heave, tension = table["aframe.heave"], table["tension.top"]
+    assert abs(c["rms_sheave_heave"] - np.sqrt(np.mean(heave ** 2))) <= 2 * CSV_RELATIVE * np.max(np.abs(heave))
+    # the coupling-error indicator against the interface work from the written arrays
+    vessel, tether, throughput, vessel_bound, tether_bound = interface_work(
+        table["time"], heave, table["aframe.heave_velocity"], tension, c["static_tension"])
+    print(f"interface work from timeseries.csv: vessel {vessel:.6g} J, tether {tether:.6g} J, residual "
+          f"{vessel - tether:.4g} J ({(vessel - tether) / throughput:.2e} of the throughput {throughput:.4g} J); "
+          f"summary.json: {c['energy_vessel']:.6g}, {c['energy_tether']:.6g}, {c['energy_residual']:.4g} J")
+    assert abs(c["energy_vessel"] - vessel) <= vessel_bound
+    assert abs(c["energy_tether"] - tether) <= tether_bound
+    assert abs(c["energy_residual"] - (vessel - tether)) <= vessel_bound + tether_bound
+    assert abs(c["energy_throughput"] - throughput) <= vessel_bound
+    assert c["energy_residual_relative"] == pytest.approx((vessel - tether) / throughput, rel=1e-6)
+    # Size of the indicator: vessel minus tether work is Σ T_k Δh_k − Σ ½(T_k + T_{k+1}) v̄_k dt
+    # (v̄_k = ½(v_k + v_{k+1})) = −½ Σ ΔT_k Δh_k + Σ ½(T_k + T_{k+1})(Δh_k − v̄_k dt): the held
+    # tension's lag plus the vessel's own Δh against the trapezoid of its velocity (third
+    # order in dt). So |residual| ≤ ½ Σ|ΔT_k||Δh_k| + Σ T̄_k |Δh_k − v̄_k dt| (triangle
+    # inequality), a bound from the arrays instead of a number picked after a run.
+    velocity, dt = table["aframe.heave_velocity"], c["dt"]
+    held = 0.5 * float(np.sum(np.abs(np.diff(tension) * np.diff(heave))))
+    path = float(np.sum(0.5 * (tension[:-1] + tension[1:])
+                        * np.abs(np.diff(heave) - 0.5 * (velocity[:-1] + velocity[1:]) * dt)))
+    print(f"½ Σ|ΔT||Δh| = {held:.4g} J, Σ T̄|Δh − v̄ dt| = {path:.4g} J ({(held + path) / throughput:.2e} "
+          f"of the throughput)")
+    assert abs(c["energy_residual"]) <= held + path + vessel_bound + tether_bound
     # the ship moves in the 3 m sea, the tether stays taut around its static tension
     assert 0.3 < summary["statistics"]["aframe.heave"]["rms"] < 2.0
     assert 0.1 < summary["statistics"]["motion.heave"]["rms"] < 2.0

@@ -4,7 +4,6 @@ and SSP files, calm-water equilibrium, fmpy's SSP support. Every FMU run is in a
 host process (tests/coupling_driver.py). Run with ``-s`` to see the figures."""
 from __future__ import annotations
 
-import json
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -156,13 +155,71 @@ def test_a_rejected_parameter_fails_the_coupled_run_with_the_fmus_message(fmus, 
             assert name in message and "failed with status" not in message, (master, message, output[-2000:])
 
 
-def test_fmpy_ssp_support_is_reported(fmus, tmp_path_factory):
-    """Reports only: fmpy.simulate_fmu does not take an .ssp; fmpy.ssp.simulation.simulate_ssp
-    runs the system but ignores the SSD's ParameterBindings and starts every input at 0
-    (no consistent start: the vessel is initialised without the tether's pull)."""
-    spec = {"ssp": str(FMU_DIR / "TetherVessel.ssp"), "duration": 2.0, "dt": DT}
-    result, _ = run_in_fresh_host("fmpy_ssp", {**spec, "out": ""}, tmp_path_factory.mktemp("ssp"), driver=DRIVER)
-    print("fmpy SSP support:", json.dumps(result, indent=1))
+SSP_DURATION = 30.0
+
+
+def test_fmpy_simulate_fmu_refuses_the_ssp():
+    """fmpy.simulate_fmu takes an FMU only: given TetherVessel.ssp it reads the archive as
+    an FMU, finds no binaries/ for this platform in it and stops at its platform check
+    (fmpy 0.3.x's message), before loading anything."""
+    import fmpy
+    with pytest.raises(Exception, match=r"cannot be simulated on the current platform \(linux64\)"):
+        fmpy.simulate_fmu(str(FMU_DIR / "TetherVessel.ssp"), stop_time=1.0, output_interval=DT)
+
+
+def test_fmpy_simulate_ssp_runs_the_ssp_without_its_parameter_bindings_or_a_consistent_start(fmus, tmp_path_factory):
+    """What fmpy.ssp.simulation.simulate_ssp does with TetherVessel.ssp (calm water, the
+    SSD's defaults, 30 s at 20 ms), asserted instead of reported:
+
+    * it runs, one row per step;
+    * it ignores the SSD's ParameterBindings: the run as it is equals, bit for bit, the run
+      given ``tether.ship.use_acceleration_input = false`` explicitly, and differs from the
+      run given the SSD's own value, true (TetherCage then uses the connected acceleration
+      instead of estimating it from velocity samples);
+    * it starts every connector at 0 and sets inputs only in the step: the vessel is
+      initialised, and takes its first step, without the tether's pull (sheave heave 0.0
+      after it, while the tether already reports its static tension W_CG + W·L =
+      43 200 + 25.4·1730 N), then sinks under the pull. The harness masters give the
+      vessel the static tension first (test_calm_water_starts_and_stays_in_equilibrium:
+      < 1 mm). The sheave's mean over the run is the static sinkage under 87.1 kN from the
+      linear hydrostatics of the vessel's own database (C about G for heave, roll,
+      pitch, the pull at the sheave arm; −80.3 mm), within what a time mean of the
+      decaying heave/pitch oscillation may be off: half its range times T/(π·30 s), T ≤
+      10 s bounding the default ship's heave and pitch periods (≈ 5 s); the hull's
+      non-linear hydrostatics differ from the linear ones by < 0.1 % for 8 cm of sinkage
+      (Wigley sections are vertical at the waterline)."""
+    from models.vessel.vessel_model import LinearHydrodynamics
+    from test_coupling_reference import vessel_setup
+    spec = {"ssp": str(FMU_DIR / "TetherVessel.ssp"), "duration": SSP_DURATION, "dt": DT,
+            "acceleration_input": [False, True]}
+    result, runs = _run("fmpy_ssp", spec, tmp_path_factory, "ssp")
+    # fmpy's loop runs while time < stop_time, time += dt: the float sum stays below 30 s one step more
+    n = int(round(SSP_DURATION / DT)) + 1
+    assert {name: r["rows"] for name, r in result.items()} == {"as_is": n, "explicit_false": n, "explicit_true": n}
+    for key in (k for k in runs if k.startswith("as_is.")):
+        column = key[len("as_is."):]
+        assert np.array_equal(runs[key], runs[f"explicit_false.{column}"]), column
+    difference = np.max(np.abs(runs["explicit_true.tether.tension.top"] - runs["as_is.tether.tension.top"]))
+    print(f"fmpy simulate_ssp: max |tension, SSD's binding applied − as run| = {difference:.3g} N")
+    assert difference > 1.0
+    heave, tension = runs["as_is.vessel.aframe.heave"], runs["as_is.tether.tension.top"]
+    static = 43200.0 + 25.4 * 1730.0
+    assert heave[0] == 0.0 and tension[0] == pytest.approx(static, rel=1e-9)
+    assert runs["as_is.vessel.aframe.tether_tension"][0] == tension[0]      # connected after the step
+    db, params, _ = vessel_setup(fmus["vessel"], {})
+    lin = LinearHydrodynamics(db, params)
+    dof = [2, 3, 4]                                                         # heave, roll, pitch about G
+    arm = np.array([params.aframe_x, params.aframe_y, params.aframe_z]) - lin.cog
+    pull = np.array([0.0, 0.0, -static])
+    z, roll, pitch = np.linalg.solve(lin.hydrostatics.restoring_matrix()[np.ix_(dof, dof)],
+                                     np.concatenate([pull, np.cross(arm, pull)])[dof])
+    sinkage = z + roll * arm[1] - pitch * arm[0]
+    bias = 0.5 * (heave.max() - heave.min()) * 10.0 / (np.pi * SSP_DURATION)
+    print(f"fmpy simulate_ssp, calm water: sheave mean {heave.mean() * 1e3:.2f} mm (range "
+          f"{heave.min() * 1e3:.1f} to {heave.max() * 1e3:.1f} mm), static sinkage from linear hydrostatics "
+          f"{sinkage * 1e3:.2f} mm, allowed ±{bias * 1e3:.1f} mm")
+    assert abs(heave.mean() - sinkage) < bias + 1e-3 * abs(sinkage)
+    assert heave.min() < 1.5 * sinkage < 0.0         # the start transient overshoots the sinkage
 
 
 # --- iterative master with rollback (issue 5) ----------------------------------------

@@ -95,17 +95,33 @@ def test_record_file_is_relative_to_the_scenario_folder(tmp_path):
 
 
 def test_irregular_default_gives_about_one_metre_of_sheave_amplitude():
+    """The main job's sea through the default sheave RAO against what MAIN_JOB_NOTE (and
+    the README: "about 1 m of motion", peak 0.15 Hz) promise, each to the precision it is
+    quoted with (half a unit of its last digit): sheave std 0.51 m, 4 std = 2.0 m
+    (amplitude 1.0 m), |H| = 0.43 at the peak, 98.6 % of the variance in 0.1-0.25 Hz,
+    spectrum peak 0.147 Hz; the expected values from σ² = ∫|H|²S df on a 1e-5 Hz grid
+    (quadrature error ≪ those precisions). Then one 1200 s realisation (the job's, seed
+    1): its m0 against σ² within the two-sided 0.1 % band of χ²_ν/ν, ν = 2T(∫|H|²S)²/∫(|H|²S)²
+    ≈ 166 (m0 ± 11 %, Hs ± 5.5 %, one σ; the 30 s fade-in lowers m0 by ~1.5 %, inside it)."""
+    from scipy.stats import chi2
     scenario = load_scenario()
+    hs, tp, gamma = scenario.input["hs"], scenario.input["tp"], scenario.input["gamma"]
     f = np.linspace(1e-4, 3.0, 300001)
-    expected = 4.0 * np.sqrt(np.trapezoid(
-        np.abs(signals.research_vessel_rao(f)) ** 2
-        * signals.jonswap_spectrum(f, scenario.input["hs"], scenario.input["tp"],
-                                   scenario.input["gamma"]), f))
-    assert expected == pytest.approx(2.03, abs=0.01)  # MAIN_JOB_NOTE: amplitude ~1 m
+    sheave = np.abs(signals.research_vessel_rao(f)) ** 2 * signals.jonswap_spectrum(f, hs, tp, gamma)
+    m0 = np.trapezoid(sheave, f)
+    band = (f >= 0.1) & (f <= 0.25)
+    assert np.sqrt(m0) == pytest.approx(0.51, abs=0.005)
+    assert 4.0 * np.sqrt(m0) == pytest.approx(2.0, abs=0.05)
+    assert abs(signals.research_vessel_rao(np.array([1.0 / tp]))[0]) == pytest.approx(0.43, abs=0.005)
+    assert np.trapezoid(sheave[band], f[band]) / m0 == pytest.approx(0.986, abs=0.0005)
+    assert f[np.argmax(sheave)] == pytest.approx(0.147, abs=0.0005)
     motion = ship_motion(scenario)
-    # one 1200 s realisation: Hs scatters by ~7 % (about 50 independent spectral
-    # components carry the variance); seed 1 gives 2.01 m
-    assert motion.significant_height == pytest.approx(expected, rel=0.1)
+    nu = 2.0 * scenario.duration * m0 ** 2 / np.trapezoid(sheave ** 2, f)
+    low, high = chi2.ppf([5e-4, 1.0 - 5e-4], nu) / nu
+    ratio = np.var(motion.heave) / m0
+    print(f"sheave: expected std {np.sqrt(m0):.4f} m, Hs {4 * np.sqrt(m0):.3f} m; realisation m0/σ² {ratio:.3f} "
+          f"in [{low:.3f}, {high:.3f}] (ν = {nu:.0f})")
+    assert low < ratio < high
     assert motion.heave[0] == motion.velocity[0] == motion.acceleration[0] == 0.0  # ramp
 
 

@@ -246,31 +246,68 @@ def test_heave_differentiation_consistent_with_integration():
 # Synthetic signals
 # ---------------------------------------------------------------------------------------
 
-def test_jonswap_spectrum_integrates_to_hs_and_peaks_at_tp():
-    f = np.linspace(1e-4, 3.0, 300001)
+def test_jonswap_spectrum_against_closed_forms():
+    """γ = 1 is the Pierson–Moskowitz spectrum, whose normalisation is analytic:
+    ∫₀^∞ f⁻⁵ exp(−5/4 (f_p/f)⁴) df = 1/(5 f_p⁴), so S = (5/16) Hs² f_p⁴ f⁻⁵ exp(−5/4 (f_p/f)⁴)
+    exactly; the code normalises numerically (trapezoid on f_p/1000 steps up to 30 f_p
+    plus the f⁻⁵ tail), whose error for this smooth, flat-ended integrand is far below
+    1e-6, the tolerance.
+    For γ > 1: the code's S is checked to be the DNV-RP-C205 shape
+    f⁻⁵ exp(−5/4 (f_p/f)⁴) γ^exp(−(f − f_p)²/(2σ²f_p²)) (σ 0.07 below f_p, 0.09 above) times
+    one constant (to 1e-12), and that constant gives 4·sqrt(m0) = Hs to 1e-6, the shape's
+    area taken by scipy's adaptive quadrature (a different rule, f_p as a breakpoint,
+    own error < 1e-10; the f⁻⁵ tail beyond 40 f_p analytic); the maximum is at f_p (both
+    factors peak there) to the 1e-5 Hz grid."""
+    from scipy.integrate import quad
+    hs, tp = 3.0, 10.0
+    fp = 1.0 / tp
+    f = np.linspace(0.04, 1.0, 2000)      # below 0.04 Hz both underflow to 0
+    pm = 5.0 / 16.0 * hs**2 * fp**4 * f**-5 * np.exp(-1.25 * (fp / f) ** 4)
+    np.testing.assert_allclose(signals.jonswap_spectrum(f, hs, tp, 1.0), pm, rtol=1e-6)
+    fine = np.arange(0.05, 0.2, 1e-5)
     for gamma in (1.0, 2.2, 3.3, 7.0):
-        density = signals.jonswap_spectrum(f, 3.0, 10.0, gamma)
-        assert 4.0 * math.sqrt(np.trapezoid(density, f)) == pytest.approx(3.0, rel=1e-3)
-        assert f[np.argmax(density)] == pytest.approx(0.1, abs=1e-3)
+        def shape(x):
+            sigma = np.where(x <= fp, 0.07, 0.09)
+            return x**-5 * np.exp(-1.25 * (fp / x) ** 4) * gamma ** np.exp(-(x - fp) ** 2 / (2 * sigma**2 * fp**2))
+        constant = signals.jonswap_spectrum(f, hs, tp, gamma) / shape(f)
+        np.testing.assert_allclose(constant, constant[0], rtol=1e-12)
+        area = sum(quad(shape, a, b, epsabs=0.0, epsrel=1e-11, limit=200)[0]
+                   for a, b in ((1e-3, fp), (fp, 3 * fp), (3 * fp, 40 * fp))) + 0.25 * (40 * fp) ** -4
+        assert 4.0 * math.sqrt(constant[0] * area) == pytest.approx(hs, rel=1e-6), gamma
+        assert fine[np.argmax(signals.jonswap_spectrum(fine, hs, tp, gamma))] == pytest.approx(fp, abs=1e-5)
 
 
-def test_irregular_sea_statistics_over_long_records():
-    hs, tp, duration, dt = 3.0, 10.0, 20000.0, 0.5
-    n = int(round(duration / dt)) + 1
-    f = np.fft.rfftfreq(n, dt)[1:-1]
-    density = signals.jonswap_spectrum(f, hs, tp)
-    # Each component's variance is exponential with mean S Δf, so the relative s.d. of
-    # the realised m0 is sqrt(ΣS²)/ΣS and that of Hs half of it (1.4 % here).
-    sigma = 0.5 * math.sqrt(np.sum(density**2)) / np.sum(density)
-    realised = [signals.irregular_sea(hs, tp, duration, dt, seed=k, rao=unit_rao)
-                for k in range(6)]
-    heights = np.array([m.significant_height for m in realised])
-    assert np.all(np.abs(heights / hs - 1.0) < 4.0 * sigma)
-    assert abs(heights.mean() / hs - 1.0) < 4.0 * sigma / math.sqrt(len(heights))
+def test_irregular_sea_hs_from_the_spectrum_of_long_records():
+    """Hs = 4·sqrt(m0) of a realisation, m0 the area of its Welch spectrum (200 s
+    segments), against the sea's Hs (3 m; the floor drops < 0.1 % of the variance) within
+    the sampling variability of m0 for a Gaussian sea: m0_est/m0 ~ χ²_ν/ν with the
+    equivalent degrees of freedom of a mean square over a record of length T,
+    ν = 2 T (∫S df)²/∫S² df (Bendat & Piersol; the same for the random-amplitude synthesis,
+    whose FFT components each carry χ²₂), T taken one segment short for Welch's tapered
+    ends. Here ν ≈ 2600 (m0 to ±2.8 %, Hs ±1.4 %, one σ). Each of 6 seeds within its
+    two-sided 0.1 % χ² band (a correct generator fails it with probability 0.6 %), their
+    pooled m0 (χ²_{6ν}) too; and the spectrum peaks at 1/Tp (JONSWAP peak half-width
+    0.007 Hz; resolution 0.005 Hz)."""
+    from scipy.stats import chi2
     from harness.analyses.analysis import welch_spectrum
-    spectrum = welch_spectrum(realised[0].heave, dt, segment_duration=200.0)
-    # JONSWAP peak half-width is σ f_p = 0.007 Hz; resolution 0.005 Hz.
-    assert spectrum.frequency[np.argmax(spectrum.density)] == pytest.approx(1 / tp, abs=0.01)
+    hs, tp, duration, dt, segment = 3.0, 10.0, 20000.0, 0.5, 200.0
+    f = np.linspace(1e-4, 1.0 / (2 * dt), 200001)
+    density = signals.jonswap_spectrum(f, hs, tp)
+    nu = 2.0 * (duration - segment) * np.trapezoid(density, f) ** 2 / np.trapezoid(density ** 2, f)
+    low, high = chi2.ppf([5e-4, 1.0 - 5e-4], nu) / nu
+    m0 = hs**2 / 16.0
+    estimates = []
+    for seed in range(6):
+        spectrum = welch_spectrum(signals.irregular_sea(hs, tp, duration, dt, seed=seed, rao=unit_rao).heave, dt,
+                                  segment_duration=segment)
+        estimates.append(np.sum(spectrum.density) * (spectrum.frequency[1] - spectrum.frequency[0]) / m0)
+        assert spectrum.frequency[np.argmax(spectrum.density)] == pytest.approx(1 / tp, abs=0.01)
+    estimates = np.array(estimates)
+    print(f"ν = {nu:.0f}; m0 band [{low:.4f}, {high:.4f}]; m0/m0_sea per seed {np.round(estimates, 4)}; "
+          f"Hs/Hs_sea {np.round(np.sqrt(estimates), 4)}")
+    assert np.all((low < estimates) & (estimates < high)), estimates
+    pooled_low, pooled_high = chi2.ppf([5e-4, 1.0 - 5e-4], 6 * nu) / (6 * nu)
+    assert pooled_low < estimates.mean() < pooled_high
 
 
 def test_realisations_are_reproducible_and_consistent():

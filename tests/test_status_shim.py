@@ -255,18 +255,29 @@ def test_three_instances_load_run_unload_and_the_host_exits_cleanly(shim_fmu):
     assert fatal_messages(result) == []
 
 
-@pytest.mark.skipif(shutil.which("valgrind") is None, reason="needs valgrind")
+VALGRIND = shutil.which("valgrind")
+
+
+@pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed (not on PATH), so the use-after-free "
+                                             "check at process exit cannot run on this machine: install "
+                                             "valgrind (Debian: apt-get install valgrind) to run it")
 def test_no_use_after_free_at_exit(plain_fmu, shim_fmu):
     """pythonfmu 0.7.0 alone releases its interpreter guard twice at process exit (an
-    intermittent heap corruption, exit code 134); the shim's exit handler prevents it."""
+    intermittent heap corruption, exit code 134); the shim's exit handler prevents it.
+
+    Runs wherever valgrind is on PATH (here /usr/bin/valgrind, ~26 s for both runs); only
+    where it is not is it skipped, with that reason. The plain FMU's report must show the
+    invalid read in finalizePythonInterpreter (so a valgrind that silently checks nothing
+    fails the test instead of passing it), the shim's none."""
     def under_valgrind(fmu):
-        return subprocess.Popen(["valgrind", "--error-limit=no", sys.executable, "-c", DRIVER, str(fmu), "case",
+        return subprocess.Popen([VALGRIND, "--error-limit=no", sys.executable, "-c", DRIVER, str(fmu), "case",
                                  json.dumps({"case": "ok"})], env={**os.environ, "PYTHONMALLOC": "malloc"},
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     runs = {"plain": under_valgrind(plain_fmu), "shim": under_valgrind(shim_fmu)}
     reports = {name: run.communicate(timeout=600) for name, run in runs.items()}
     for name, run in runs.items():
         assert run.returncode == 0, reports[name][1][-3000:]
+        assert "ERROR SUMMARY" in reports[name][1], reports[name][1][-3000:]   # valgrind did run
     assert "Invalid read" in reports["plain"][1] and "finalizePythonInterpreter" in reports["plain"][1]
     assert "finalizePythonInterpreter" not in reports["shim"][1], reports["shim"][1][-3000:]
 

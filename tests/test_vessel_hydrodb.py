@@ -4,7 +4,7 @@ and what is derived from it: linear FK, radiation memory, state-space fit."""
 import numpy as np
 import pytest
 
-pytest.importorskip("capytaine")
+import capytaine  # noqa: F401,E402  (a dependency: missing, it must fail the tests, never skip them)
 
 from models.vessel import hulls  # noqa: E402
 from models.vessel.froude_krylov import LinearFroudeKrylov, NonlinearFroudeKrylov  # noqa: E402

@@ -1,5 +1,7 @@
 """Hull meshes: closedness, orientation, no facing panels, import, bad input."""
 
+import capytaine as cpt  # dependencies: missing, they must fail the tests, never skip them
+import meshio
 import numpy as np
 import pytest
 
@@ -141,7 +143,6 @@ def test_import_gdf_nemoh_and_half_gdf(tmp_path, box_mesh):
 
 def test_import_agrees_with_capytaine_reader(tmp_path, box_mesh):
     """Our format reading matches capytaine's reader on the same files."""
-    cpt = pytest.importorskip("capytaine")
     _write_gdf(tmp_path / "hull.gdf", box_mesh)
     _write_nemoh(tmp_path / "hull.dat", box_mesh)
     for name, fmt in (("hull.gdf", "gdf"), ("hull.dat", "nemoh")):
@@ -154,7 +155,6 @@ def test_import_agrees_with_capytaine_reader(tmp_path, box_mesh):
 
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # meshio probes ASCII STL as binary
 def test_import_stl_via_meshio(tmp_path, box_mesh):
-    meshio = pytest.importorskip("meshio")
     tri = box_mesh.triangles()
     # STL repeats the vertices of every facet: the loader must weld them
     meshio.write_points_cells(tmp_path / "hull.stl", box_mesh.vertices[tri].reshape(-1, 3),

@@ -8,6 +8,7 @@ import json
 import math
 from dataclasses import replace
 
+import capytaine  # noqa: F401  (a dependency: missing, it must fail the tests, never skip them)
 import numpy as np
 import pytest
 from scipy import integrate
@@ -168,7 +169,6 @@ def test_semisub_heave_decay_with_pontoon_drag_matches_equivalent_linearisation(
     neglects the third harmonic and the amplitude change within the half cycle (a 5 %
     decrement per half cycle); measured 2.1–2.4 % below the prediction."""
     from test_vessel_model import SPECS
-    pytest.importorskip("capytaine")
     spec = SPECS["semisub"]
     db = database(spec, CACHE)
     params = VesselParameters(mass=db.rho * db.volume, cog_x=spec.cog[0], cog_y=spec.cog[1], cog_z=spec.cog[2],
@@ -226,7 +226,6 @@ def test_members_are_stored_with_the_hull_resources(tmp_path):
     """Declared members travel in vessel_defaults.json (not in the database, whose cache
     key ignores them) and come back as the same Members."""
     from test_vessel_model import SPECS
-    pytest.importorskip("capytaine")
     spec = replace(SPECS["cylinder"], members=((0, 0, -6, 0, 0, 2, 0.4, 1.2), (2, 0, -1, 6, 0, -1, 0.2, 1.0)))
     assert spec.cache_key() == SPECS["cylinder"].cache_key()
     write_resources(spec, tmp_path, CACHE)
