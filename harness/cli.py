@@ -11,6 +11,8 @@
     tethersim scenario [SCENARIO.toml] [--set ...] [--coupled]   # print the full scenario
     tethersim vessel-fmu --hull cylinder --radius 5 --draft 10 --output build/fmu/Cylinder.fmu
     tethersim check FMU [FMU ...]     # compliance report; exit 0 all passed, 1 some failed
+    tethersim sweep SWEEP.toml [--output DIR] [--scheduler ADDRESS] [--workers N] [--coupled]
+                                      # many cases, local process pool or a Dask cluster
 
 Without a scenario file the default scenario is used: the main job (ROPOS at 1730 m in
 an irregular sea, 1200 s; see harness.inputs.scenario), or for ``coupled`` the coupled default
@@ -195,6 +197,44 @@ def _command_scenario(args: argparse.Namespace) -> int:
     return 0
 
 
+def _command_sweep(args: argparse.Namespace) -> int:
+    from harness.sweep.execute import Executor, SchedulerError, default_workers
+    from harness.sweep.job import run_sweep
+    workers = args.workers or default_workers()
+    executor = (Executor("dask", address=args.scheduler) if args.scheduler else
+                Executor("pool", workers) if workers > 1 else Executor("serial"))
+    try:
+        result = run_sweep(args.sweep, args.output, executor=executor, coupled=args.coupled,
+                           tether_fmu=args.fmu, vessel_fmu=args.vessel_fmu, limit=args.limit,
+                           retry_failed=args.retry_failed, progress=_progress(args))
+    except SchedulerError as err:
+        print(f"tethersim: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("tethersim: sweep interrupted: the cases done are in cases.csv; run the same "
+              "command again to go on", file=sys.stderr)
+        return 130
+    s, n = result.summary["this_run"], result.summary["cases"]
+    print(f"results: {result.folder}")
+    print(f"  {n['computed_this_run']} case(s) run, {n['done_before']} done before, "
+          f"{n['remaining']} remaining; {n['ok']} ok, {n['failed']} failed; "
+          f"{n['passed']} of {n['ok']} pass the criteria")
+    rate = f", {s['cases_per_hour']:.0f} cases/hour" if s["cases_per_hour"] else ""
+    print(f"  {s['wall_time_s']:.1f} s on {s['executor']}{rate}")
+    return 0
+
+
+def _count(text: str) -> int:
+    """A positive integer (argparse type)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
 def _command_check(args: argparse.Namespace) -> int:
     from harness.compliance import report
     return report(args.fmus, write=lambda line: print(line, flush=True))
@@ -277,6 +317,31 @@ def parser() -> argparse.ArgumentParser:
                                 "a fresh Python host, a plain C host): one line each")
     check.add_argument("fmus", nargs="+", type=Path, metavar="FMU", help="the FMUs to check")
     check.set_defaults(handler=_command_check)
+
+    sweep = commands.add_parser("sweep", help="run the cases of a sweep file (grid/list x seeds) "
+                                "on a local process pool or a Dask cluster: cases.csv, "
+                                "operability.png, summary.json")
+    sweep.add_argument("sweep", type=Path, metavar="SWEEP.toml",
+                       help="sweep file (harness.sweep.sweep_file)")
+    sweep.add_argument("--output", type=Path, help="results folder (default: results/<sweep "
+                       "file stem>); a rerun on the same folder skips the cases done")
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask cluster, "
+                       "e.g. tcp://127.0.0.1:8786 (default: a local process pool)")
+    where.add_argument("--workers", type=_count, help="processes of the local pool (default: "
+                       "the cores; 1: serially in this process)")
+    sweep.add_argument("--coupled", action="store_true", help="the base is a coupled scenario "
+                       "(Vessel.fmu + TetherCage.fmu, as tethersim coupled)")
+    sweep.add_argument("--fmu", type=Path, default=DEFAULT_FMU,
+                       help=f"the TetherCage FMU (default {DEFAULT_FMU})")
+    sweep.add_argument("--vessel-fmu", type=Path, default=DEFAULT_VESSEL_FMU,
+                       help=f"the vessel FMU of coupled sweeps (default {DEFAULT_VESSEL_FMU})")
+    sweep.add_argument("--limit", type=_count, help="run at most N of the cases not done "
+                       "(a pilot; a rerun goes on)")
+    sweep.add_argument("--retry-failed", action="store_true",
+                       help="run again the cases recorded as failed")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.set_defaults(handler=_command_sweep)
     return main_parser
 
 
