@@ -10,7 +10,9 @@ FMU's resources (``vessel_database.npz``, ``vessel_defaults.json``, written at b
 ``models/vessel/hull_build.py``); at run time only NumPy and SciPy are needed (where numba
 is importable it compiles the non-linear Froude-Krylov kernels, 2.3× faster). The model
 is (re)built at fmi2ExitInitializationMode from the parameters and the tether tension
-the host has set, in static equilibrium under that tension.
+the host has set, in static equilibrium under that tension; parameters it cannot use fail
+that call with fmi2Error and a message naming the parameter (a hull with no stable
+equilibrium, GM ≤ 0: ``cog.z``, with GM_T and GM_L in m).
 """
 from __future__ import annotations
 

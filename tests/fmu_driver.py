@@ -8,7 +8,7 @@ part of what is tested. This script imports nothing of the project. It prints on
 ``spec["out"]`` (.npz) when asked.
 
 Scenarios: run, state, instances, bad_parameter, bad_input, libcosim (TetherCage);
-vessel, vessel_errors (Vessel).
+vessel, vessel_errors, vessel_unstable (Vessel).
 """
 from __future__ import annotations
 
@@ -36,9 +36,13 @@ class Host:
     def vr(self, names):
         return [self.vars[n].valueReference for n in names]
 
-    def instance(self, name: str, params: dict) -> FMU2Slave:
-        fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+    def new(self, name: str) -> FMU2Slave:
+        """An FMU2Slave of this FMU, not instantiated yet."""
+        return FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                         modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+
+    def initialise(self, fmu: FMU2Slave, params: dict) -> None:
+        """instantiate, setupExperiment, enterInitializationMode, set ``params``."""
         fmu.instantiate(loggingOn=True)
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
@@ -46,6 +50,10 @@ class Host:
             kind = self.vars[key].type
             setter = {"Real": fmu.setReal, "Integer": fmu.setInteger, "Boolean": fmu.setBoolean}[kind]
             setter(self.vr([key]), [value])
+
+    def instance(self, name: str, params: dict) -> FMU2Slave:
+        fmu = self.new(name)
+        self.initialise(fmu, params)
         fmu.exitInitializationMode()
         return fmu
 
@@ -263,6 +271,31 @@ def scenario_vessel_errors(spec, host):
     except Exception as err:
         result.update(input_failed=True, input_status=_status(err))
     close(fmu)
+    return result
+
+
+def scenario_vessel_unstable(spec, host):
+    """Vessel: for each parameter set of ``spec["cases"]`` (no stable equilibrium), which
+    call fails and with which status: instantiate, setupExperiment, enterInitializationMode
+    and the setters must pass, exitInitializationMode fail (its message is in the log);
+    the failed instance is freed. Then a good instance still runs 3 steps (finite outputs)."""
+    result = {"cases": []}
+    for k, params in enumerate(spec["cases"]):
+        fmu = host.new(f"unstable{k}")
+        failed, status = None, None
+        try:
+            host.initialise(fmu, params)
+            failed = "exitInitializationMode"
+            fmu.exitInitializationMode()
+            failed = None
+        except Exception as err:  # fmpy raises FMICallException
+            status = _status(err)
+        fmu.freeInstance()
+        result["cases"].append({"failed_call": failed, "status": status})
+    good = host.instance("good", {})
+    out = _vessel_steps(host, good, np.zeros(3), 0.05)
+    close(good)
+    result["good_finite"] = bool(np.all(np.isfinite(out)))
     return result
 
 

@@ -3,16 +3,18 @@ acceptance 7; the regular-wave checks are in test_vessel_model.py): long-crested
 (Tp 9 s, γ 3.3, head seas) on the coarse Wigley of test_vessel_model.py, with a 40 s
 surge spring.
 
-The database here has 49 frequencies (Δω = 0.05 rad/s) and head seas only: the linear
-model interpolates X_FK and X_D linearly between database frequencies while the
-non-linear one integrates the pressure exactly, and a JONSWAP sea has components between
-the grid points. With the 27-frequency database (Δω = 0.1) that interpolation alone makes
-1.5 % of rms pitch difference in a 0.1 m sea (the X_FK of a 69 m hull turns fast with ω at
-the high-frequency end); halving Δω divides it by four."""
+The database here has 49 frequencies (Δω = 0.05 rad/s) and head seas only. It was chosen
+when the linear model interpolated X_FK linearly between database frequencies while the
+non-linear one integrates the pressure exactly (a JONSWAP sea has components between the
+grid points): with the 27-frequency database that interpolation alone made 1.5 % of rms
+pitch difference in a 0.1 m sea. Since issue 11 the linear X_FK is integrated at each
+component's own frequency (models.vessel.vessel_model.LinearHydrodynamics.froude_krylov);
+only X_D is interpolated, the same for both models."""
 from __future__ import annotations
 
 from dataclasses import replace
 
+import capytaine  # noqa: F401  (a dependency: missing, it must fail the tests, never skip them)
 import numpy as np
 import pytest
 
@@ -30,7 +32,6 @@ TP, SEED, DT = 9.0, 3, 0.05
 
 @pytest.fixture(scope="module")
 def wigley():
-    pytest.importorskip("capytaine")
     db = database(SPEC, ROOT / "build" / "cache")
     spec = SPEC
     params = VesselParameters(mass=db.rho * db.volume, cog_x=spec.cog[0], cog_y=spec.cog[1], cog_z=spec.cog[2],
@@ -53,33 +54,84 @@ def compare(db, params, hs: float, duration: float) -> tuple[np.ndarray, float]:
 
 def test_small_irregular_sea_nonlinear_equals_linear(wigley):
     """Hs 0.1 m, 120 s: heave and pitch of the two models differ by < 1 % rms of the
-    response (measured 0.39 %, 0.48 %)."""
+    response (measured 0.25 %, 0.26 %; 0.39 %, 0.48 % with the interpolated X_FK)."""
     db, params = wigley
     rel, _ = compare(db, params, 0.1, 120.0)
     print(f"Hs 0.1 m: rms difference / rms = {rel}")
     assert np.all(rel < 0.01), rel
 
 
-def test_steep_irregular_sea_difference_is_second_order(wigley):
-    """Hs 3 and 4.5 m (Hs/λ_p = 1/42, 1/28): the non-linear FK adds terms of second order
-    in the wave height (pressure to the instantaneous surface, Wheeler set-down, the
-    changing wetted hull), so the relative rms difference of heave and pitch grows in
-    proportion to Hs: well above the small-sea figure (> 5 %) and in the ratio
-    r(4.5)/r(3) = 1.5 within ±0.3 (measured heave, pitch: 11.0 %, 12.0 % at 3 m, ratios
-    1.49, 1.50; 120 s runs at 6 m gave ratios 2.0, 2.1 to 3 m). The non-linear hull also
-    rides higher on average, by a mean heave ∝ Hs² (ratio 2.25 within ±0.75; measured
-    3.7 mm, 9.1 mm, ratio 2.48): consistent with Pinkster's body-motion term of the
-    second-order mean force, ⟨x·∂p/∂z⟩ = ρgk e^{kz}⟨x ζ⟩ > 0 for a hull heaving in phase
-    with 9 s waves, outweighs the Wheeler set-down at the keel (the fixed hull of the next
-    test is pulled down); the linear model has no mean at all."""
+def _flipped(field: WaveField) -> WaveField:
+    """The same sea with every component's phase advanced by π: elevation, pressure and
+    kinematics of the linear theory change sign."""
+    return WaveField(field.amplitude, field.omega, field.direction, field.phase + np.pi, field.g,
+                     getattr(field, "ramp", 0.0))
+
+
+def responses(db, params, hs: float, duration: float, monkeypatch, linear_flipped: bool = False):
+    """Heave and pitch from equilibrium (n, 2) of the non-linear model in the sea and in the
+    flipped sea (:func:`_flipped`, through ``vessel_model.wave_field``), of the linear
+    model in the sea and, if asked, in the flipped sea."""
+    from models.vessel import vessel_model
+    sea = replace(params, wave_kind=2, wave_height=hs, wave_period=TP, wave_heading=180.0, wave_seed=SEED)
+    out = {"nonlinear": run(VesselModel(db, sea), duration, DT)[:, [2, 4]],
+           "linear": run(VesselModel(db, replace(sea, nonlinear=False)), duration, DT)[:, [2, 4]]}
+    original = vessel_model.wave_field
+    with monkeypatch.context() as patch:
+        patch.setattr(vessel_model, "wave_field", lambda p, g: _flipped(original(p, g)))
+        out["nonlinear_flipped"] = run(VesselModel(db, sea), duration, DT)[:, [2, 4]]
+        if linear_flipped:
+            out["linear_flipped"] = run(VesselModel(db, replace(sea, nonlinear=False)), duration, DT)[:, [2, 4]]
+    return out
+
+
+def test_irregular_sea_nonlinear_difference_splits_into_second_and_third_order(wigley, monkeypatch):
+    """Non-linear minus linear heave and pitch, split exactly by the parity of the wave
+    amplitude: flipping the sea (every phase + π) flips the linear model's response
+    exactly (checked, to round-off) and, in the perturbation series in the wave
+    amplitude, every odd order of the non-linear one, so
+    even = (NL + NL_flipped)/2 holds the 2nd, 4th … orders and
+    odd = (NL − NL_flipped)/2 − L the 3rd, 5th … (no 1st: the non-linear model's small-wave
+    limit is the linear one). Their rms then scales with Hs as Hs² and Hs³ to leading
+    order; the local exponent p = log₂(rms(2Hs)/rms(Hs)) between Hs = 1 and 2 m is checked
+    against 2 and 3, and the even one must approach 2 as Hs falls (|p(1, 2) − 2| <
+    |p(2, 4) − 2|: the next order, two powers higher, fades fastest). Tolerance: the next order's
+    relative size at Hs is about c·(ζ/T)², ζ = Hs/2 the significant amplitude, T = 4.9 m
+    the draft (the Wigley's sections are curved in z, so the wetted-surface terms expand
+    in ζ/T), which moves p(1, 2) by ≈ 4.3·c·(0.5/4.9)² = 0.045 c: ±0.15 allows c ≤ 3 for
+    the even part; the odd part, 0.15–0.2 % of the response at 1 m (where the Newton and
+    50 ms step errors are of the same order), gets ±0.3 and no convergence check. The
+    mean heave (even order, ∝ Hs²) is checked like the even part, and the odd part must
+    have none. 30 s records of one seed (3.3 peak periods): the same realisation at every
+    Hs, so the ratios do not depend on sampling."""
     db, params = wigley
-    (low, rise_low), (high, rise_high) = (compare(db, params, hs, 90.0) for hs in (3.0, 4.5))
-    print(f"rms difference / rms: Hs 3 m {low}, Hs 4.5 m {high}, ratio {high / low}; "
-          f"mean heave difference {rise_low:.4g} m, {rise_high:.4g} m, ratio {rise_high / rise_low:.3f}")
-    assert np.all(low > 0.05), low
-    np.testing.assert_allclose(high / low, 1.5, atol=0.3)
-    assert rise_low > 0.001
-    assert rise_high / rise_low == pytest.approx(2.25, abs=0.75)
+    duration = 30.0
+    runs = {hs: responses(db, params, hs, duration, monkeypatch, linear_flipped=hs == 1.0) for hs in (1.0, 2.0, 4.0)}
+    small = runs[1.0]
+    assert np.max(np.abs(small["linear"] + small["linear_flipped"])) < 1e-10 * np.max(np.abs(small["linear"]))
+    even = {hs: 0.5 * (r["nonlinear"] + r["nonlinear_flipped"]) for hs, r in runs.items()}
+    odd = {hs: 0.5 * (r["nonlinear"] - r["nonlinear_flipped"]) - r["linear"] for hs, r in runs.items()}
+
+    def exponents(part):
+        rms = {hs: np.sqrt(np.mean(x ** 2, axis=0)) for hs, x in part.items()}
+        return np.log2(rms[2.0] / rms[1.0]), np.log2(rms[4.0] / rms[2.0])
+
+    for name, part, order, tolerance in (("even", even, 2.0, 0.15), ("odd", odd, 3.0, 0.3)):
+        low, high = exponents(part)
+        relative = [np.sqrt(np.mean(part[hs] ** 2, axis=0) / np.mean(runs[hs]["linear"] ** 2, axis=0))
+                    for hs in (1.0, 2.0, 4.0)]
+        print(f"{name} part: rms / rms linear (heave, pitch) at Hs 1, 2, 4 m {np.round(relative, 4).tolist()}; "
+              f"exponent 1→2 m {np.round(low, 3)}, 2→4 m {np.round(high, 3)} (order {order:g})")
+        assert np.all(np.abs(low - order) < tolerance), (name, low)
+        if name == "even":
+            assert np.all(np.abs(low - order) < np.abs(high - order)), (name, low, high)
+    means = {hs: x[:, 0].mean() for hs, x in even.items()}
+    p_mean = np.log2(means[2.0] / means[1.0]), np.log2(means[4.0] / means[2.0])
+    print(f"mean heave difference (even part) at Hs 1, 2, 4 m: {[f'{m * 1e3:.3f}' for m in means.values()]} mm; "
+          f"exponents {np.round(p_mean, 3)}")
+    assert abs(p_mean[0] - 2.0) < 0.15 and abs(p_mean[0] - 2.0) < abs(p_mean[1] - 2.0)
+    for hs in (1.0, 2.0, 4.0):                                         # the odd part has no mean
+        assert abs(odd[hs][:, 0].mean()) < 0.1 * abs(means[hs]) + 1e-6
 
 
 def test_steep_irregular_sea_pulls_the_fixed_hull_down_more_in_troughs_than_crests(wigley):

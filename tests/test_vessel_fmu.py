@@ -161,6 +161,20 @@ def test_bad_parameter_and_non_finite_input_fail_naming_them(vessel_fmu, tmp_pat
         assert name in output, (name, output[-2000:])
 
 
+def test_no_stable_equilibrium_fails_initialisation_naming_cog_z_and_gm(vessel_fmu, tmp_path):
+    """G raised to 2.5 m above the waterline (GM_T ≈ −0.66 m; default 0.6 m, GM_T 1.24 m),
+    non-linear and linear FK: fmi2ExitInitializationMode returns fmi2Error (3) with a
+    message naming ``cog.z`` and both metacentric heights in m, instead of the model
+    running to NaN; the failed instance frees, and a good one runs after it (issue 11,
+    item 6)."""
+    cases = [{"cog.z": 2.5}, {"cog.z": 2.5, "hydro.nonlinear": False}]
+    result, output = run_in_fresh_host("vessel_unstable", dict(fmu=str(vessel_fmu), cases=cases), tmp_path)
+    assert result["cases"] == [{"failed_call": "exitInitializationMode", "status": 3}] * 2, (result, output[-2000:])
+    assert result["good_finite"], result
+    assert output.count("cog.z") >= 2 and output.count("GM_T = -0.6") >= 2 and output.count("GM_L = 6") >= 2, \
+        output[-2000:]
+
+
 def test_vessel_fmu_command_builds_a_cylinder(tmp_path):
     """``tethersim vessel-fmu --hull cylinder --radius 5 --draft 10``: a valid FMU whose
     defaults float the cylinder (mass = ρ·π·R²·T within 0.1 %: the polygon keeps the

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import capytaine  # noqa: F401  (a dependency: missing, it must fail the tests, never skip them)
 import pytest
 from scipy import signal
 from scipy.integrate import solve_ivp
@@ -40,7 +41,6 @@ def hulls():
     """name → (database, parameters floating at the design waterline)."""
     out = {}
     for name, spec in SPECS.items():
-        pytest.importorskip("capytaine")
         db = database(spec, CACHE)
         params = VesselParameters(mass=db.rho * db.volume, cog_x=spec.cog[0], cog_y=spec.cog[1], cog_z=spec.cog[2],
                                   gyration_roll=spec.gyration[0], gyration_pitch=spec.gyration[1],
@@ -237,20 +237,22 @@ def test_nonlinear_equals_linear_froude_krylov_in_small_waves(hulls):
 
 
 def test_steep_waves_add_a_mean_drift_force_the_linear_model_lacks(hulls):
-    """H = 3 m, T = 7 s head seas (H/λ = 1/25) on a 40 s surge spring: the non-linear FK
-    (pressure up to the instantaneous surface, Wheeler set-down) pushes the hull along
-    the waves: a mean surge offset x̄ < 0 whose force k·x̄ (measured 14.5 kN) lies below
-    the total-reflection bound ½ρga²B (164 kN; the slender Wigley reflects little),
-    while the linear model's mean surge stays below 10 % of that offset (measured 5 %:
-    what remains of the undamped 40 s start transient over two of its periods). The first-
-    harmonic heave and pitch stay within 3 % of the linear model's (measured 1 %: the
-    Wigley is wall-sided at the waterline, its restoring nearly linear)."""
+    """H = 3 m, T = 7 s head seas (H/λ = 1/25) on a 40 s surge spring, the waves ramped up
+    over 3 periods (``wave.ramp``: else the start transient swings the hull ±2.5 m on its
+    undamped spring): the non-linear FK (pressure up to the instantaneous surface, Wheeler
+    set-down) pushes the hull along the waves: a mean surge offset x̄ < 0 over the last 11
+    wave periods whose force k·x̄ (measured 7.7 kN; 14.8 kN when the diffraction stayed
+    where the hull was at rest while the FK followed its surge, issue 11) lies below the
+    total-reflection bound ½ρga²B (164 kN; the slender Wigley reflects little), while the
+    linear model's mean surge stays below 10 % of that offset (measured 0.1 %). The first-
+    harmonic heave and pitch stay within 3 % of the linear model's (measured 1.0 %, 0.7 %:
+    the Wigley is wall-sided at the waterline, its restoring nearly linear)."""
     db, params = hulls["wigley"]
     spring = db.rho * db.volume * 1.05 * (2 * np.pi / 40.0) ** 2
-    waves = dict(wave_kind=1, wave_height=3.0, wave_period=7.0, surge_stiffness=spring)
+    waves = dict(wave_kind=1, wave_height=3.0, wave_period=7.0, surge_stiffness=spring, wave_ramp=21.0)
     nonlinear = run(VesselModel(db, replace(params, **waves)), 160.0, 0.05)
     linear = run(VesselModel(db, replace(params, nonlinear=False, **waves)), 160.0, 0.05)
-    last = slice(-1600, None)                          # the last 80 s: two surge periods
+    last = slice(-1540, None)                          # the last 77 s: 11 wave periods
     drift = spring * nonlinear[last, 0].mean()
     assert -0.5 * db.rho * db.g * 1.5 ** 2 * 14.5 < drift < -5e3
     assert abs(linear[last, 0].mean()) < 0.1 * abs(nonlinear[last, 0].mean())

@@ -121,3 +121,26 @@ def test_regular_and_calm():
     assert head[0] == 2.0 and zeta[0] == 0.0
     with pytest.raises(ValueError, match="period"):
         WaveField.regular(1.0, -3.0, 0.0)
+
+
+def test_start_up_ramp_scales_every_wave_quantity():
+    """``ramp`` T_r: r(t) = ½(1 − cos πt/T_r) up to T_r (0 at the start, ½ halfway, 1 from
+    T_r on, C¹ at both ends), multiplying the phasors and so the elevation, the pressure
+    and the kinematics alike; the raw phasors are the unramped ones; no ramp: r ≡ 1."""
+    ramped, plain = WaveField.regular(2.0, 8.0, np.pi, ramp=40.0), WaveField.regular(2.0, 8.0, np.pi)
+    assert [ramped.ramp_factor(t) for t in (-1.0, 0.0, 20.0, 40.0, 99.0)] == pytest.approx([0.0, 0.0, 0.5, 1.0, 1.0])
+    assert plain.ramp_factor(-1.0) == plain.ramp_factor(0.0) == 1.0
+    h = 1e-4                                                             # slopes at the ends vanish
+    assert ramped.ramp_factor(h) / h < 1e-3 and (1.0 - ramped.ramp_factor(40.0 - h)) / h < 1e-3
+    point = np.array([[3.0, 1.0, -2.0]])
+    for t in (5.0, 20.0, 55.0):
+        r = ramped.ramp_factor(t)
+        np.testing.assert_allclose(ramped.phasors(t), r * plain.phasors(t), rtol=1e-15)
+        np.testing.assert_array_equal(ramped.raw_phasors(t), plain.phasors(t))
+        assert ramped.elevation(3.0, 1.0, t) == pytest.approx(r * plain.elevation(3.0, 1.0, t), abs=1e-14)
+        np.testing.assert_allclose(ramped.particle_velocity(point, 0.0, t), r * plain.particle_velocity(point, 0.0, t),
+                                   atol=1e-14)
+    jonswap = WaveField.jonswap(3.0, 9.0, 3.3, np.pi, 1, ramp=30.0)
+    assert jonswap.ramp == 30.0 and abs(jonswap.phasors(0.0)).max() == 0.0
+    with pytest.raises(ValueError, match="ramp"):
+        WaveField.regular(1.0, 8.0, 0.0, ramp=-1.0)

@@ -3,8 +3,9 @@
 Rigid body, 6 dof, state x = pose (translation of G, Z-Y-X Euler angles about G;
 :mod:`models.vessel.kinematics`), velocity ẋ and the radiation states z:
 
-    (M + A∞) ẍ = F_hs+FK(x, t) + F_D(t) − C_r z + F_roll(ẋ) + F_drag(x, ẋ, t) + F_moor(x) + F_tether(x) − m g e_z
-    ż = A_r z + B_r ẋ                      (C_r z ≈ ∫₀ᵗ K(t−τ) ẋ(τ) dτ)
+    (M + A∞) ẍ = F_hs+FK(x, t) + F_D(t) − C_r z − D_r ẋ + F_roll(ẋ) + F_drag(x, ẋ, t) + F_moor(x)
+                 + F_tether(x) − m g e_z
+    ż = A_r z + B_r ẋ                      (C_r z + D_r ẋ ≈ ∫₀ᵗ K(t−τ) ẋ(τ) dτ)
 
 Earth axes, forces about G, SI units, z up. A∞ stays on the left (no lagged
 acceleration on the right). The rotational kinematics are linearised: the angular
@@ -18,16 +19,34 @@ vessel's G by :mod:`models.vessel.reference_point`):
 
 * F_hs+FK — ``hydro.nonlinear`` true: the Wheeler-stretched incident pressure on the
   instantaneous wetted surface (:class:`NonlinearFroudeKrylov`); false: buoyancy at
-  rest − C·x + linear FK (the database's X_FK). F_D: the diffraction (scattering)
-  coefficients X_D only, in both cases — the FK part is never counted twice.
+  rest − C·x + linear FK (X_FK integrated over the hull at rest at each wave
+  component's own frequency, the small-wave limit of the non-linear FK exactly; the
+  database's grid is not interpolated: :meth:`LinearHydrodynamics.froude_krylov`). F_D:
+  the diffraction (scattering) coefficients X_D only, in both cases — the FK part is
+  never counted twice.
+* where the linear excitation acts — ``hydro.nonlinear`` true: the pressure is integrated
+  where the hull is, so the diffraction (and the linear FK the split below subtracts)
+  is phased at G's horizontal position too: X e^{ik_j s}, s = x cos β + y sin β (the
+  phase of the waves at the drifted hull; its yaw is not turned into the coefficients).
+  Issue 11: with X_D left at the hull's rest position, a freely floating hull that
+  drifts (the start transient leaves it a surge velocity ∝ H, and the mean drift force
+  pushes it) had its FK and its diffraction come apart in phase by k·Δx: the R 5 m,
+  T 10 m cylinder in 0.1 m, 5 s waves drifted 4 m in 150 s and its first-harmonic heave
+  grew by 41 % (0.5 m waves: 140 %). ``hydro.nonlinear`` false: the linear model is
+  linear, about the rest position (its RAO is the frequency-domain one whatever the drift).
 * radiation — the stable ERA state-space fit (:mod:`models.vessel.radiation_ss`, ≤ 36
   states from 40 s of kernel sampled every 0.25 s) of K(t) = (2/π)∫B(ω)cos ωt dω
-  (:mod:`models.vessel.radiation`): a fixed number of ODE states instead of a 40 s
-  velocity history, integrated with the rigid body (part of S below).
+  (:mod:`models.vessel.radiation`), made passive by a small constant damping (≈ 0.8 %
+  of the largest B_ii; without it stiff moorings could be pumped by their own
+  radiation): a fixed number of ODE states instead of a 40 s velocity history,
+  integrated with the rigid body (part of S below).
 * waves — :class:`WaveField` of the ``wave.*`` parameters; the same field drives the
   non-linear FK pressure, the linear FK and the diffraction. Every wave component must
   lie within the database's frequencies (else ParameterError naming ``wave.period``;
-  JONSWAP spans 0.5–3 ω_p).
+  JONSWAP spans 0.5–3 ω_p). ``wave.ramp`` > 0 grows them from zero over that time
+  (:mod:`models.vessel.waves`), so that the start transient does not leave a freely
+  floating hull drifting; :meth:`VesselModel.start_periodic` instead starts a run in the
+  linear periodic response (RAO runs and tests).
 * F_roll = −b₁ṗ − b₂|ṗ|ṗ (roll moment, from decay-test coefficients).
 * F_drag: Morison drag (drag only; inertia is in the panel solution) on the hull's
   declared slender members (:mod:`models.vessel.morison`), wetted to the instantaneous
@@ -43,8 +62,12 @@ Integrator: exact for the linear part, second order for the rest, internal steps
 equations as ẏ = S·y + E·(F_w(t) + f), y = (x, ẋ, z): S holds the springs (hydrostatic +
 moorings), the radiation states and the linear roll damping, E = (0, (M+A∞)⁻¹, 0),
 F_w = Re Σ_j p_j(t) X_j the linear wave excitation (X_j: FK + diffraction per unit
-amplitude, p_j = a_j e^{i(ε_j − ω_j t)}) and f the rest (weight and buoyancy at rest, ΔF
-below, the tether, the quadratic roll damping, Morison drag). Over a step F_w is a sum of
+amplitude, p_j = r(t) a_j e^{i(ε_j − ω_j t)} with the ramp r, times e^{ik_j s} at the
+hull's position with the non-linear FK) and f the rest (weight and buoyancy at rest, ΔF
+below, the tether, the quadratic roll damping, Morison drag). The exact part holds r and
+e^{ik_j s} at their values at the step's start; their change over the step,
+Re Σ_j (r₁ e^{ik_j s*} − r₀ e^{ik_j s₀}) a_j e^{i(ε_j − ω_j (t+h))} X_j at the predictor's
+end (zero at the start), joins f₁, so the scheme stays second order in them. Over a step F_w is a sum of
 known sinusoids, integrated exactly, and f is taken linear in time between its value f₀
 at the start and f₁ at the end of a predictor that holds f₀ (the exponential
 Runge-Kutta scheme ETD2RK of Cox & Matthews 2002):
@@ -70,15 +93,20 @@ b₂|ṗ|h ≪ I₄₄ + A₄₄ (10⁻³ in the decay test).
 
 Non-linear FK cost: the pressure integration is ~100× dearer than the rest, so it is
 split as F_NL = F_lin + ΔF with the linear part F_lin (buoyancy at rest − C x + linear
-FK) in S and F_w, and the correction ΔF = F_NL − F_lin evaluated once per sub-step, at
-its end, and held over the next (in f₀ and f₁ alike; reused for the end-of-step
-acceleration output). ΔF is second order in the motions and the wave steepness and
-varies at wave frequencies, so holding it over h = 50 ms (≤ 1/120 of a 6 s period)
-costs little accuracy.
+FK at the hull's position) in S and F_w, and the correction ΔF = F_NL − F_lin evaluated
+once per sub-step, at its end, and held over the next (in f₀ and f₁ alike; reused for
+the end-of-step acceleration output). ΔF is second order in the motions and the wave
+steepness (tests/test_vessel_small_waves.py: the first harmonics of the two models then
+differ as H², < 0.1 % at H/λ = 1/500) and varies at wave frequencies, so holding it over
+h = 50 ms (≤ 1/120 of a 6 s period) costs little accuracy.
 
 The model starts in static equilibrium (:func:`static_equilibrium`) under the tether
 tension given at construction, with its own hydrostatics (non-linear or linear), plus
-the ``initial.*`` offsets; the A-frame outputs are measured from that equilibrium.
+the ``initial.*`` offsets; the A-frame outputs are measured from that equilibrium. That
+equilibrium must be stable (issue 11): metacentric heights GM_T, GM_L > 0 at its
+waterline and the restoring in heave, roll and pitch with the tether pull positive
+definite (:func:`~models.vessel.equilibrium.restoring_stiffness`), else ParameterError
+naming ``cog.z`` with GM_T and GM_L in m (an unstable hull used to capsize to NaN).
 """
 from __future__ import annotations
 
@@ -89,8 +117,8 @@ from scipy.linalg import expm
 
 from models.errors import InputError, ParameterError
 
-from .equilibrium import static_equilibrium
-from .froude_krylov import LinearFroudeKrylov, NonlinearFroudeKrylov
+from .equilibrium import restoring_stiffness, static_equilibrium
+from .froude_krylov import LinearFroudeKrylov, NonlinearFroudeKrylov, linear_froude_krylov_coefficients
 from .hydrodb import HydroDatabase
 from .hydrostatics import hydrostatics
 from .kinematics import rotate
@@ -114,24 +142,27 @@ def wave_field(params: VesselParameters, g: float) -> WaveField:
     if params.wave_kind == 0:
         return WaveField.calm(g)
     if params.wave_kind == 1:
-        return WaveField.regular(params.wave_height, params.wave_period, beta, g=g)
+        return WaveField.regular(params.wave_height, params.wave_period, beta, g=g, ramp=params.wave_ramp)
     return WaveField.jonswap(params.wave_height, params.wave_period, params.wave_gamma, beta,
-                             int(params.wave_seed), n_components=int(params.wave_components), g=g)
+                             int(params.wave_seed), n_components=int(params.wave_components), g=g,
+                             ramp=params.wave_ramp)
 
 
 class LinearHydrodynamics:
     """The database's linear coefficients about the vessel's G, with its mass and springs.
 
     ``mass_matrix`` (6, 6) rigid-body M (kg, kg·m²); ``stiffness`` C + moorings (6, 6);
-    ``added_mass_inf`` A∞; ``added_mass(ω)``, ``damping(ω)`` (B + linear roll damping),
-    ``excitation(ω, β)`` (FK + diffraction per unit amplitude) linearly interpolated in ω.
+    ``added_mass_inf`` A∞; ``added_mass(ω)``, ``damping(ω)`` (B + linear roll damping) and
+    the diffraction linearly interpolated in ω; ``froude_krylov(ω, β)`` integrated at the
+    very frequencies asked for; ``excitation(ω, β)`` FK + diffraction per unit amplitude.
     """
 
     def __init__(self, db: HydroDatabase, params: VesselParameters):
         self.db = db
         self.cog = np.array([params.cog_x, params.cog_y, params.cog_z])
+        self.hull = db.hull()
         self.transform = motion_transform(db.cog, self.cog)
-        self.hydrostatics = hydrostatics(db.hull(), self.cog, rho=db.rho, g=db.g)
+        self.hydrostatics = hydrostatics(self.hull, self.cog, rho=db.rho, g=db.g)
         m = params.mass
         radii = np.array([params.gyration_roll, params.gyration_pitch, params.gyration_yaw])
         self.mass_matrix = np.diag(np.concatenate([[m, m, m], m * radii ** 2]))
@@ -156,8 +187,18 @@ class LinearHydrodynamics:
         return b
 
     def froude_krylov(self, omega, direction: float) -> np.ndarray:
-        """(len(omega), 6) complex X_FK per unit wave amplitude about G."""
-        return shift_force(self.db.froude_krylov(omega, direction), self.transform)
+        """(len(omega), 6) complex X_FK per unit wave amplitude about G, integrated over the
+        hull at rest at exactly these frequencies (the database's quadrature,
+        :func:`~models.vessel.froude_krylov.linear_froude_krylov_coefficients`), not
+        interpolated between the database's: the non-linear FK is evaluated at the wave's
+        own frequency, so its small-wave limit is this, and linear interpolation of the
+        e^{kz}-shaped X_FK on the 0.1 rad/s grid was off by 0.65 % in heave (1.1 % of the
+        total heave excitation) on the cylinder R 5 m, T 10 m at a 5 s period."""
+        omega = np.atleast_1d(np.asarray(omega, float))
+        if not omega.size:
+            return np.zeros((0, 6), complex)
+        return linear_froude_krylov_coefficients(self.hull, self.cog, omega, [float(direction)],
+                                                 rho=self.db.rho, g=self.db.g)[:, 0]
 
     def excitation(self, omega, direction: float) -> np.ndarray:
         """(len(omega), 6) complex X_FK + X_D per unit wave amplitude about G."""
@@ -165,11 +206,18 @@ class LinearHydrodynamics:
                                                                   self.transform)
 
     def radiation_state_space(self):
-        """Stable state-space fit of K(t) about G (:mod:`models.vessel.radiation_ss`)."""
-        t = np.arange(0.0, MEMORY, KERNEL_STEP)
-        kernel = retardation_function(self.db.omega, self.db.radiation_damping, t)
-        ss = fit_state_space(t, kernel, order=FIT_ORDER, dt=FIT_STEP)
-        return ss.A, ss.B @ self.transform, self.transform.T @ ss.C
+        """Stable state-space fit of K(t) about G (:mod:`models.vessel.radiation_ss`). The
+        fit about the database's reference depends on the database alone, so it is kept
+        with the database object for the next model built from it (the FMU builds one at
+        instantiation and one at initialisation; a test builds dozens): its SVD took
+        0.07 s on a quiet core and up to 5 s with OpenBLAS's threads on a loaded host."""
+        ss = self.db.__dict__.get("_radiation_fit")
+        if ss is None:
+            t = np.arange(0.0, MEMORY, KERNEL_STEP)
+            kernel = retardation_function(self.db.omega, self.db.radiation_damping, t)
+            ss = self.db.__dict__["_radiation_fit"] = fit_state_space(t, kernel, order=FIT_ORDER, dt=FIT_STEP)
+        feedthrough = np.zeros((6, 6)) if ss.D is None else self.transform.T @ ss.D @ self.transform
+        return ss.A, ss.B @ self.transform, self.transform.T @ ss.C, feedthrough
 
 
 class VesselModel:
@@ -187,6 +235,11 @@ class VesselModel:
         self.cog = lin.cog
         self.waves = wave_field(params, db.g)
         self._x_fk, self._x_all = self._wave_coefficients(lin, self.waves)
+        # non-linear FK: the linear excitation at G's horizontal position (module doc)
+        self._follow = bool(params.nonlinear and self.waves.k.size)
+        self._k_x = self.waves.k * math.cos(self.waves.direction)
+        self._k_y = self.waves.k * math.sin(self.waves.direction)
+        self._shift_memo = None
         fk_rest = LinearFroudeKrylov(lin.hydrostatics, lin.froude_krylov)
         self._buoyancy = fk_rest.rest
         self._rest = fk_rest.rest + np.array([0.0, 0.0, -params.mass * db.g, 0.0, 0.0, 0.0])
@@ -201,11 +254,15 @@ class VesselModel:
         self.nonlinear = NonlinearFroudeKrylov(db.hull(), self.cog, db.rho, db.g) if params.nonlinear else None
         tension = self._check_tension(tension, 0.0)
         statics = self.nonlinear if params.nonlinear else fk_rest
+        pull = lambda pose: self.tether_force(pose, tension)      # noqa: E731
         try:
-            rest_pose = static_equilibrium(statics, params.mass, lambda pose: self.tether_force(pose, tension),
-                                           g=db.g)
+            rest_pose = static_equilibrium(statics, params.mass, pull, g=db.g)
         except ValueError as err:
+            self._check_stability(lin.hydrostatics, None, tension)      # upright unstable: that is why
             raise ParameterError("mass", f"the vessel cannot float: {err}") from None
+        self._check_stability(hydrostatics(lin.hull, self.cog, rest_pose, rho=db.rho, g=db.g) if params.nonlinear
+                              else lin.hydrostatics, restoring_stiffness(statics, params.mass, rest_pose, pull, db.g),
+                              tension)
         self.equilibrium = rest_pose
         # aframe.heave = this + z + (R·r_A)_z: the sheave's height from its equilibrium
         self._aframe_rest = -(float(rest_pose[2]) + self._sheave_arm(rest_pose)[2])
@@ -214,6 +271,28 @@ class VesselModel:
         self.state = np.concatenate([pose, np.zeros(len(self._system) - 6)])
         self._correction = self._nonlinear_correction(0.0, pose)
         self._finish_step(tension)
+
+    def _check_stability(self, hs, stiffness: np.ndarray | None, tension: float) -> None:
+        """ParameterError naming ``cog.z`` unless the equilibrium is stable: metacentric
+        heights GM_T, GM_L > 0 (``hs``: the hydrostatics at the equilibrium waterline, non-
+        linear, or at rest, linear) and the restoring ``stiffness`` (3, 3) in heave, roll and
+        pitch with the tether (:func:`~models.vessel.equilibrium.restoring_stiffness`)
+        positive definite. Unstable, the model would capsize to NaN."""
+        gm = f"GM_T = {hs.gm_t:.4g} m, GM_L = {hs.gm_l:.4g} m"
+        z_b = hs.centre_of_buoyancy[2] - (hs.cog[2] - self.params.cog_z)          # body frame
+        where = f"G at z = {self.params.cog_z:g} m (body frame), B at z = {z_b:.4g} m"
+        if not (hs.gm_t > 0.0 and hs.gm_l > 0.0):
+            raise ParameterError("cog.z", f"the vessel has no stable equilibrium: metacentric height {gm} "
+                                          f"(both must be > 0; {where}): lower G")
+        if stiffness is not None:
+            sym = 0.5 * (stiffness + stiffness.T)
+            if np.linalg.eigvalsh(sym).min() <= 0.0:
+                k = np.diag(stiffness)
+                raise ParameterError("cog.z", f"the vessel has no stable equilibrium under the tether pull of "
+                                              f"{tension:g} N at the sheave: {gm}, but the restoring in heave, roll "
+                                              f"and pitch with the pull is not positive definite (diagonal "
+                                              f"{k[0]:.3g} N/m, {k[1]:.3g}, {k[2]:.3g} N·m/rad): lower G or the "
+                                              "sheave, or pull less")
 
     @staticmethod
     def _wave_coefficients(lin: LinearHydrodynamics, waves: WaveField) -> tuple[np.ndarray, np.ndarray]:
@@ -239,30 +318,56 @@ class VesselModel:
         rx, ry, _ = self._sheave_arm(pose)
         return np.array([0.0, 0.0, -tension, -ry * tension, rx * tension, 0.0])
 
-    def _linear_system(self, ra: np.ndarray, rb: np.ndarray, rc: np.ndarray) -> np.ndarray:
+    def _linear_system(self, ra: np.ndarray, rb: np.ndarray, rc: np.ndarray, rd: np.ndarray) -> np.ndarray:
         """S with ẏ = S·y + (0, (M+A∞)⁻¹ f, 0) for y = (x, ẋ, z): springs (hydrostatic +
-        moorings), radiation states and linear roll damping; f is the rest."""
+        moorings), radiation states (with the fit's feedthrough damping ``rd``,
+        :mod:`models.vessel.radiation_ss`) and linear roll damping; f is the rest."""
         n = len(ra)
         s = np.zeros((12 + n, 12 + n))
         s[:6, 6:12] = np.eye(6)
         s[6:12, :6] = -self._inv_mass @ self.linear.stiffness
+        s[6:12, 6:12] = -self._inv_mass @ rd
         s[6:12, 9] -= self._inv_mass[:, 3] * self.params.roll_linear
         s[6:12, 12:] = -self._inv_mass @ rc
         s[12:, 6:12] = rb
         s[12:, 12:] = ra
         return s
 
-    def _wave_force(self, table: np.ndarray, t: float) -> np.ndarray:
-        """Re Σ_j a_j e^{i(ε_j − ω_j t)} X_j of a (n_components, 6) table X (N, N·m)."""
+    def _shift(self, pose: np.ndarray) -> np.ndarray:
+        """(n_components,) e^{ik_j s}, s = x cos β + y sin β of G's horizontal offset
+        ``pose[:2]`` (m): the phase of the waves at the body relative to the database's
+        reference (the body at rest). The last one is kept for the same (x, y): a step
+        asks for it at its start, which was the previous step's end, and its end again for
+        the outputs (the complex exponential of 100 components is 8 µs)."""
+        x, y = float(pose[0]), float(pose[1])
+        memo = self._shift_memo
+        if memo is None or memo[0] != x or memo[1] != y:
+            memo = self._shift_memo = (x, y, np.exp(1j * (self._k_x * x + self._k_y * y)))
+        return memo[2]
+
+    def _body_phasors(self, t: float, pose: np.ndarray, shift: np.ndarray | None = None) -> np.ndarray:
+        """(n_components,) phasors of the waves the linear excitation sees at (t, pose):
+        r(t) a_j e^{i(ε_j − ω_j t)}, times e^{ik_j s} with the non-linear FK (module doc)."""
+        p = self.waves.phasors(t)
+        if not self._follow:
+            return p
+        return p * (self._shift(pose) if shift is None else shift)
+
+    def _wave_force(self, table: np.ndarray, t: float, pose: np.ndarray | None = None) -> np.ndarray:
+        """Re Σ_j q_j X_j of a (n_components, 6) table X (N, N·m), q = :meth:`_body_phasors`
+        at (t, pose) (``pose`` None: at rest)."""
         if not len(table):
             return np.zeros(6)
-        return (self.waves.phasors(t) @ table).real
+        p = self.waves.phasors(t) if pose is None else self._body_phasors(t, pose)
+        return (p @ table).real
 
-    def _nonlinear_correction(self, t: float, pose: np.ndarray) -> np.ndarray:
-        """ΔF = F_NL − (buoyancy at rest − C_hs x + linear FK) at (t, pose); 0 when linear."""
+    def _nonlinear_correction(self, t: float, pose: np.ndarray, shift: np.ndarray | None = None) -> np.ndarray:
+        """ΔF = F_NL − (buoyancy at rest − C_hs x + linear FK at G's position) at (t, pose);
+        0 when linear. ``shift``: :meth:`_shift` of ``pose`` if already formed."""
         if self.nonlinear is None:
             return np.zeros(6)
-        linear = self._buoyancy - self._c_hs @ pose + self._wave_force(self._x_fk, t)
+        fk = (self._body_phasors(t, pose, shift) @ self._x_fk).real if len(self._x_fk) else 0.0
+        linear = self._buoyancy - self._c_hs @ pose + fk
         return self.nonlinear.force(pose, t, self.waves) - linear
 
     def _forcing(self, t: float, y: np.ndarray, tension: float, correction: np.ndarray) -> np.ndarray:
@@ -321,20 +426,56 @@ class VesselModel:
         h = dt / n
         phi, gamma, ramp, w_real, w_imag = self._propagator(h)
         t0, y, corr = self.time, self.state, self._correction
+        waves, follow = self.waves, self._follow
+        shift = self._shift(y) if follow else None
         for k in range(n):
             t = t0 + k * h
-            p = self.waves.phasors(t)
+            p = waves.phasors(t)
+            if follow:
+                p = p * shift
             start = self._forcing(t, y, tension, corr)
             predicted = phi @ y + gamma @ start + (w_real @ p.real - w_imag @ p.imag)
-            y = predicted + ramp @ (self._forcing(t + h, predicted, tension, corr) - start)
-            corr = self._nonlinear_correction(t + h, y[:6])
+            end = self._forcing(t + h, predicted, tension, corr)
+            ramping = t < waves.ramp
+            if follow or ramping:
+                # the exact part held the ramp r and the body's wave phase e^{iks} at the
+                # step's start; their change over the step enters f like the rest
+                r0, r1 = (waves.ramp_factor(t), waves.ramp_factor(t + h)) if ramping else (1.0, 1.0)
+                change = r1 * self._shift(predicted) - r0 * shift if follow else r1 - r0
+                end = end + ((change * waves.raw_phasors(t + h)) @ self._x_all).real
+            y = predicted + ramp @ (end - start)
+            if follow:
+                shift = self._shift(y)
+            corr = self._nonlinear_correction(t + h, y[:6], shift)
         self.time, self.state, self._correction = t0 + dt, y, corr
         self._finish_step(tension)
+
+    def start_periodic(self, tension: float = 0.0) -> None:
+        """Replace the state by the equilibrium plus the linear model's periodic response to
+        the waves at the current time: y_p(t) = Re Σ_j (−iω_j − S)⁻¹ E X_j q_j(t) (S, E, X_j
+        and q_j as in :meth:`step`; regular in ω_j > 0, the springs aside S has no undamped
+        mode). The linear model then runs on with no start transient at all, what a
+        regular-wave RAO run otherwise reaches only when its transients have died out (the
+        lightly damped heave of a deep cylinder: minutes; a freely floating hull's surge
+        drift: never); the non-linear one with what its second-order forces start. For
+        periodic-response runs and tests; ``tension`` (N): the tether pull held meanwhile.
+        Meant for t ≥ ``wave.ramp``."""
+        n = len(self._system)
+        inject = np.zeros((n, 6))
+        inject[6:12] = self._inv_mass
+        y = np.concatenate([self.equilibrium, np.zeros(n - 6)])
+        if len(self._x_all):
+            shifted = -1j * self.waves.omega[:, None, None] * np.eye(n) - self._system
+            response = np.linalg.solve(shifted, (inject @ self._x_all.T).T[:, :, None])[:, :, 0]   # (n_c, n)
+            y = y + (self._body_phasors(self.time, self.equilibrium) @ response).real
+        self.state = y
+        self._correction = self._nonlinear_correction(self.time, y[:6])
+        self._finish_step(self._check_tension(tension, self.time))
 
     def _finish_step(self, tension: float) -> None:
         """Acceleration ẍ = S₆:₁₂·y + (M+A∞)⁻¹(f + F_w) and A-frame outputs at the end of a step."""
         t, y = self.time, self.state
-        forces = self._forcing(t, y, tension, self._correction) + self._wave_force(self._x_all, t)
+        forces = self._forcing(t, y, tension, self._correction) + self._wave_force(self._x_all, t, y)
         self.acceleration = self._accelerations @ y + self._inv_mass @ forces
         rx, ry, rz = self._sheave_arm(y)
         heave, heave_rate, wx, wy, wz = y[[2, 8, 9, 10, 11]].tolist()

@@ -58,6 +58,11 @@ class VesselParameters:
     wave_seed: int = _p("wave.seed", "", "Seed of the JONSWAP random phases", 1, minimum=0)
     wave_components: int = _p("wave.components", "", "Number of JONSWAP components", 100, minimum=4,
                               maximum=2000)
+    wave_ramp: float = _p("wave.ramp", "s",
+                          "Start-up ramp: the waves grow from 0 to full height over this time as "
+                          "(1 - cos(pi t/ramp))/2 (0: full height from t = 0). A few wave periods keep the "
+                          "start transient from drifting a freely floating hull through the waves",
+                          0.0, minimum=0.0)
     nonlinear: bool = _p("hydro.nonlinear", "",
                          "true: Froude-Krylov + hydrostatics on the instantaneous wetted surface; "
                          "false: linear restoring + linear Froude-Krylov", True)

@@ -27,6 +27,16 @@ never above 1. Its second-order time-mean at a fixed depth is
 −ρ g a I₁(ka) e^{kz} ≈ −½ ρ g k a² e^{kz}, a set-down of the same sign and
 surface value as Bernoulli's −½ρ|∇φ|² = −½ ρ g k a² e^{2kz}: in steep waves
 it gives a mean downward (sinkage) force on a submerged bottom.
+
+Start-up ramp (``ramp`` = T_r > 0 s): every amplitude is multiplied by
+r(t) = ½(1 − cos πt/T_r) for 0 ≤ t < T_r (0 before t = 0, 1 from T_r on), in
+the elevation, the pressure and the kinematics alike (all are formed from
+:meth:`WaveField.phasors`). Why: waves switched on at full height give a body
+at rest a start transient; a freely floating one keeps the constant surge
+velocity it picks up (no restoring, no damping at zero frequency: ∝ the wave
+height), and so drifts through the waves. r is C¹ (no jump in r′ at either
+end), so the velocity left over is ~1/(2N)² of that without a ramp when T_r
+spans N wave periods (≈ 1 % for N = 5). T_r = 0 (default): no ramp.
 """
 
 from __future__ import annotations
@@ -80,13 +90,16 @@ class WaveField:
     evaluated by Taylor series about the nodes of a lattice (:meth:`real_series`):
     a few dozen nodes × components instead of points × components."""
 
-    def __init__(self, amplitude, omega, direction: float, phase=0.0, g: float = 9.81):
+    def __init__(self, amplitude, omega, direction: float, phase=0.0, g: float = 9.81, ramp: float = 0.0):
         a = np.atleast_1d(checks.finite("wave amplitude", amplitude))
         w = np.atleast_1d(checks.finite("wave omega", omega))
         a, w, e = np.broadcast_arrays(a, w, np.atleast_1d(checks.finite("wave phase", phase)))
         if a.ndim != 1 or np.any(a < 0) or np.any(w <= 0):
             raise ValueError("wave amplitudes must be a 1-D array >= 0 and frequencies > 0")
         checks.positive(g=g)
+        self.ramp = float(checks.finite("wave ramp", ramp))
+        if self.ramp < 0.0:
+            raise ValueError(f"the wave ramp must be >= 0 s, got {ramp!r}")
         self.direction = float(checks.finite("wave direction", direction))
         self.amplitude, self.omega, self.phase = (np.array(v, float) for v in (a, w, e))
         self.g = g
@@ -102,14 +115,17 @@ class WaveField:
         self._row_taylor = np.stack([taylor * i_powers.real, -taylor * i_powers.imag], axis=1).reshape(-1, orders.size)
         self._cos, self._sin = np.cos(self.direction), np.sin(self.direction)
         self._phasor_time, self._phasor_values = math.nan, np.zeros(0, complex)
+        self._raw_time, self._raw_values = math.nan, np.zeros(0, complex)
         self._surface_time, self._surface = math.nan, RowTable(np.zeros((0, 0)), 0.0, 0.0, 0.0, 0.0)
         self._steps: dict[float, np.ndarray] = {}
 
     @classmethod
-    def regular(cls, height: float, period: float, direction: float, phase: float = 0.0, g: float = 9.81):
-        """One component of crest-to-trough ``height`` (m), ``period`` (s), direction (rad)."""
+    def regular(cls, height: float, period: float, direction: float, phase: float = 0.0, g: float = 9.81,
+                ramp: float = 0.0):
+        """One component of crest-to-trough ``height`` (m), ``period`` (s), direction (rad);
+        start-up ``ramp`` (s, module doc)."""
         checks.positive(period=period)
-        return cls(0.5 * height, 2 * np.pi / period, direction, phase, g)
+        return cls(0.5 * height, 2 * np.pi / period, direction, phase, g, ramp)
 
     @classmethod
     def calm(cls, g: float = 9.81):
@@ -118,7 +134,7 @@ class WaveField:
 
     @classmethod
     def jonswap(cls, hs: float, tp: float, gamma: float, direction: float, seed: int,
-                n_components: int = 100, band=(0.5, 3.0), g: float = 9.81):
+                n_components: int = 100, band=(0.5, 3.0), g: float = 9.81, ramp: float = 0.0):
         """Random-phase realisation of a JONSWAP spectrum of significant height
         ``hs`` (m), peak period ``tp`` (s) and peak enhancement ``gamma``.
 
@@ -127,7 +143,7 @@ class WaveField:
         Hs²/16 exactly. Components sit at the centres of ``n_components``
         equal wavenumber bins (a_j = √(2 S(ω_j) Δω_j), Δω_j = g Δk / 2ω_j): the
         record never repeats (the ω_j are incommensurate). Phases uniform on
-        [0, 2π) from ``numpy.random.default_rng(seed)``."""
+        [0, 2π) from ``numpy.random.default_rng(seed)``. Start-up ``ramp`` (s, module doc)."""
         checks.positive(hs=hs, tp=tp, gamma=gamma, g=g)
         if int(n_components) != n_components or n_components < _MIN_COMPONENTS:
             raise ValueError(f"n_components must be an integer >= {_MIN_COMPONENTS}, got {n_components!r}")
@@ -144,14 +160,32 @@ class WaveField:
         energy = shape * g * dk / (2 * w)                  # S(ω_j)Δω_j up to the scale
         a = np.sqrt(2 * energy * (hs ** 2 / 16) / energy.sum())
         phase = np.random.default_rng(seed).uniform(0.0, 2 * np.pi, n_components)
-        return cls(a, w, direction, phase, g)
+        return cls(a, w, direction, phase, g, ramp)
+
+    def ramp_factor(self, t: float) -> float:
+        """The start-up ramp r(t) (module doc): 1 without a ramp and from t = T_r on."""
+        if t >= self.ramp or self.ramp == 0.0:
+            return 1.0
+        if t <= 0.0:
+            return 0.0
+        return 0.5 * (1.0 - math.cos(math.pi * t / self.ramp))
+
+    def raw_phasors(self, t: float) -> np.ndarray:
+        """(n,) complex a_j e^{i(ε_j − ω_j t)} (m) at time t (s), without the ramp; kept
+        for the same t as :meth:`phasors` (must not be modified)."""
+        if t != self._raw_time:
+            self._raw_time, self._raw_values = t, self.amplitude * np.exp(1j * (self.phase - self.omega * t))
+        return self._raw_values
 
     def phasors(self, t: float) -> np.ndarray:
-        """(n,) complex a_j e^{i(ε_j − ω_j t)} (m) of the components at time t (s); the
-        last time's array is kept and returned again for the same t (a time step asks
-        for it several times), so it must not be modified."""
+        """(n,) complex r(t) a_j e^{i(ε_j − ω_j t)} (m) of the components at time t (s), r
+        the start-up ramp (module doc; 1 without one); the last time's array is kept and
+        returned again for the same t (a time step asks for it several times), so it must
+        not be modified."""
         if t != self._phasor_time:
-            self._phasor_time, self._phasor_values = t, self.amplitude * np.exp(1j * (self.phase - self.omega * t))
+            r = self.ramp_factor(t)
+            raw = self.raw_phasors(t)
+            self._phasor_time, self._phasor_values = t, raw if r == 1.0 else r * raw
         return self._phasor_values
 
     def real_series(self, s: np.ndarray, depth, coefficients: np.ndarray) -> np.ndarray:
