@@ -68,25 +68,27 @@ def default_case(tmp_path_factory):
     return summary, runs, reference, (db, params)
 
 
-def test_reference_step_size_dependence_is_small(default_case):
+def test_reference_converges_with_its_step(default_case):
     """The reference at 10 ms (the masters' TetherCage internal step, so the comparisons
-    below share the tether's own discretisation) against the reference at 5 ms over the
-    first 20 s: rms dynamic tension and rms cage heave within 1 %. Point-wise they differ
-    by ~2 % of the fluctuation (printed): the tether's lightly damped axial modes, rung by
-    the sudden start of the waves, see a step-dependent HHT-α damping and wake-release
-    timing (issue 2's step-size figures), not a coupling effect. Every step converged in
-    at most 4 trials."""
+    below share the tether's own discretisation), 5 ms and 2.5 ms over the first 20 s
+    (the waves start suddenly and ring the tether's lightly damped axial modes, whose
+    HHT-α damping and wake-release timing depend on the step: issue 2's step-size
+    figures). The rms dynamic tension and cage heave must converge at better than first
+    order — the 10→5 ms change at least 3× the 5→2.5 ms one (an observed order above 1.6;
+    measured 7.5×, order 2.9, in tension) — with the 5→2.5 ms change below 0.5 % and the
+    10 ms reference within 2 % of the 2.5 ms one (measured −1.57 % in tension, −0.35 % in
+    cage heave). Every step converged in at most 4 trials."""
     _, _, reference, (db, params) = default_case
-    fine = MonolithicReference(db, params).run(20.0, REF_STEP / 2, every=2 * EVERY)
-    n = len(fine.time)
-    rms = (rms_dynamic(reference.tension[:n]) / rms_dynamic(fine.tension) - 1,
-           rms_dynamic(reference.cage_heave[:n]) / rms_dynamic(fine.cage_heave) - 1)
-    pointwise = (rel_rms_difference(reference.tension[:n], fine.tension),
-                 rel_rms_difference(reference.cage_heave[:n], fine.cage_heave))
-    print(f"reference 10 ms vs 5 ms (20 s): rms tension {rms[0]:+.3%}, rms cage heave {rms[1]:+.3%}; point-wise "
-          f"{pointwise[0]:.2%}, {pointwise[1]:.2%}; trials per step mean {reference.evaluations.mean():.2f}, "
-          f"max {reference.evaluations.max()}")
-    assert max(map(abs, rms)) < 0.01
+    finer = [MonolithicReference(db, params).run(20.0, REF_STEP / f, every=f * EVERY) for f in (2, 4)]
+    n = len(finer[0].time)
+    for key in ("tension", "cage_heave"):
+        coarse, fine, finest = (rms_dynamic(getattr(r, key)[:n]) for r in (reference, *finer))
+        first, second = coarse - fine, fine - finest
+        print(f"reference rms {key}: 10 ms {coarse:.6g}, 5 ms {fine:.6g}, 2.5 ms {finest:.6g} "
+              f"(changes {first / finest:+.3%}, {second / finest:+.3%})")
+        assert abs(second) < 0.005 * finest, key
+        assert abs(first) >= 3.0 * abs(second) or abs(first) < 1e-3 * finest, key
+        assert abs(coarse - finest) < 0.02 * finest, key
     assert reference.evaluations.max() <= 4
 
 
