@@ -58,7 +58,8 @@ FMUS = {
     "TetherCage": dict(script="fmu_src/TetherCage.py",
                        modules=["models/__init__.py", "models/jit.py", "models/errors.py", "models/parameter_fields.py"]
                        + [f"models/tether/{m}.py" for m in (
-                           "__init__", "tether_params", "tether_layout", "cage_wake", "tether_kernel", "tether_model")]),
+                           "__init__", "tether_analytic", "tether_params", "tether_layout", "cage_wake", "tether_kernel",
+                           "tether_model")]),
     "Vessel": dict(script="fmu_src/Vessel.py",
                    modules=["models/__init__.py", "models/errors.py", "models/jit.py", "models/parameter_fields.py"]
                    + [f"models/vessel/{m}.py" for m in (

@@ -1,7 +1,8 @@
 """Closed-form results for a uniform vertical tether with a cage at its end.
 
 Independent of the finite-element model (no shared code), so tests can check the model
-against them and the harness can mark them on plots. Units SI; z positive down.
+against them, the harness can mark them on plots and the parameters can bound
+``solver.max_step`` by the first mode (bundled in TetherCage.fmu for that). Units SI; z positive down.
 """
 from __future__ import annotations
 

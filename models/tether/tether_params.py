@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from models.errors import ParameterError
 from models.parameter_fields import check_fields
 from models.parameter_fields import parameter as _p
+from models.tether.tether_analytic import rod_tip_mass_frequencies
 
 MIN_MAX_STEP = 1.0e-5
 """Smallest accepted ``solver.max_step`` [s] (see :func:`max_step_bounds`)."""
@@ -39,31 +40,11 @@ def hht_period_error_coefficient(alpha: float) -> float:
     return 1.0 / 12.0 - alpha / 4.0 - 3.0 * alpha * alpha / 8.0
 
 
-def first_mode_frequency(length: float, mass_per_length: float, axial_stiffness: float,
-                         tip_mass: float) -> float:
-    """Lowest axial natural frequency [Hz] of a uniform rod fixed at the top with a mass
-    ``tip_mass`` at its end: β·tan β = m·L/M, f = β·c/(2πL), c = √(EA/m).
-
-    The same closed form as models.tether.tether_analytic.rod_tip_mass_frequencies
-    (which the FMU does not bundle), solved here by bisection of β·sin β − (mL/M)·cos β,
-    increasing on (0, π/2).  ROPOS at 1730 m: 0.264 Hz (period 3.79 s).
-    """
-    ratio = mass_per_length * length / tip_mass
-    low, high = 0.0, 0.5 * math.pi
-    for _ in range(80):
-        middle = 0.5 * (low + high)
-        if middle * math.sin(middle) - ratio * math.cos(middle) < 0.0:
-            low = middle
-        else:
-            high = middle
-    return 0.5 * (low + high) * math.sqrt(axial_stiffness / mass_per_length) / (2.0 * math.pi * length)
-
-
 def max_step_bounds(params: "TetherCageParameters") -> tuple[float, float, float]:
     """(lowest, highest accepted ``solver.max_step`` [s], first-mode frequency [Hz]).
 
     Highest: the step h at which HHT-α lengthens the period of the first axial mode f₁
-    (the cage bouncing on the tether's stretch, :func:`first_mode_frequency` with the
+    (the cage bouncing on the tether's stretch, :func:`models.tether.tether_analytic.rod_tip_mass_frequencies` with the
     lightest cage mass the wake allows) by ``FIRST_MODE_PERIOD_ERROR`` (1 %):
     h = √(0.01/c(α))/(2π f₁), :func:`hht_period_error_coefficient`; that is about 19
     steps per period at α = −0.05 (0.1956 s for ROPOS at 1730 m, 23 ms at 30 m, 9.5 ms at
@@ -83,8 +64,8 @@ def max_step_bounds(params: "TetherCageParameters") -> tuple[float, float, float
     """
     tip_mass = params.cage_mass + params.rov_mass + min(0.0, params.wake_added_mass_down,
                                                          params.wake_added_mass_up)
-    frequency = first_mode_frequency(params.length, params.mass_per_length,
-                                     params.axial_stiffness, tip_mass)
+    frequency = float(rod_tip_mass_frequencies(params.length, params.mass_per_length, params.axial_stiffness,
+                                               tip_mass, count=1)[0])
     highest = math.sqrt(FIRST_MODE_PERIOD_ERROR / hht_period_error_coefficient(params.hht_alpha)) \
         / (2.0 * math.pi * frequency)
     return MIN_MAX_STEP, highest, frequency
