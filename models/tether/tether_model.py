@@ -36,6 +36,7 @@ positions from the static tension profile), so zero input gives a stationary sol
 """
 from __future__ import annotations
 
+import functools
 import io
 import math
 
@@ -372,12 +373,8 @@ class TetherCageModel:
             mismatch = self._check_velocity(heave, heave_velocity)
             if mismatch:
                 warnings.append(("ship.heave_velocity", mismatch))
-        try:
-            length, bottom = self._output_constants
-            out = self.last_step_outputs
-        except AttributeError:
-            length, bottom = self._output_constants = self._constants_of_outputs()
-            out = self.last_step_outputs = np.zeros(6)
+        length, bottom = self._output_constants
+        out = self.last_step_outputs
         core = _step_core_entry or _step_core_compiled(self)
         if core(step_size, step_size ** 2, self.params.max_step, heave, heave_velocity,
                 _NAN if heave_acceleration is None else heave_acceleration, length, bottom, self.u, self.v,
@@ -456,19 +453,13 @@ class TetherCageModel:
     @property
     def cage_depth(self) -> float:
         """Depth of the cage below the sheave (m, + down)."""
-        try:
-            length, _ = self._output_constants
-        except AttributeError:
-            length, _ = self._output_constants = self._constants_of_outputs()
+        length, _ = self._output_constants
         return float(length + self.u[self.n_elements])
 
     @property
     def cage_heave(self) -> float:
         """Cage heave from its static position (m, up)."""
-        try:
-            _, bottom = self._output_constants
-        except AttributeError:
-            _, bottom = self._output_constants = self._constants_of_outputs()
+        _, bottom = self._output_constants
         return float(self.host[_H_HEAVE] - (self.u[self.n_elements] - bottom))
 
     @property
@@ -486,15 +477,18 @@ class TetherCageModel:
         cage_heave_acceleration]`` in one call, each exactly what its property gives (the
         same expressions; the FMU's fmi2GetReal of its Real outputs)."""
         st, host, n = self.st, self.host, self.n_elements
-        try:
-            length, bottom = self._output_constants
-        except AttributeError:
-            length, bottom = self._output_constants = self._constants_of_outputs()
+        length, bottom = self._output_constants
         u_n = self.u.item(n)
         return [st.item(_S_TOP), st.item(_S_CAGE_T), length + u_n, host.item(_H_HEAVE) - (u_n - bottom),
                 host.item(_H_VEL) - self.v.item(n), host.item(_H_ACC) - self.a.item(n)]
 
-    def _constants_of_outputs(self) -> tuple[float, float]:
+    @functools.cached_property
+    def last_step_outputs(self) -> np.ndarray:
+        """The six Real outputs (``real_outputs`` order) as the last ``step`` left them."""
+        return np.zeros(6)
+
+    @functools.cached_property
+    def _output_constants(self) -> tuple[float, float]:
         """(unstretched length, static displacement of the cage node), summed and read once
         (``layout.total_length`` is a sum, ``item(-1)`` 0.35 µs): the outputs are read every
         step."""
