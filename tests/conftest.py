@@ -8,7 +8,18 @@ from pathlib import Path
 
 import pytest
 
+from models.tether.tether_analytic import static_top_tension
+from models.tether.tether_params import TetherCageParameters
+
 ROOT = Path(__file__).resolve().parent.parent
+
+STATIC_TENSION = static_top_tension(TetherCageParameters().length, TetherCageParameters().weight_per_length,
+                                    TetherCageParameters().cage_weight)
+"""Static top tension W·L + W_CG of the default ROPOS system at 1730 m: 87 142 N."""
+WAVES = {"wave.kind": 1, "wave.height": 2.0, "wave.period": 8.0, "mooring.surge_stiffness": 1e5,
+         "mooring.sway_stiffness": 1e5, "mooring.yaw_stiffness": 1e8}
+"""Vessel.fmu parameters of the coupled tests: regular head waves 2 m / 8 s, soft moorings
+so the ship does not drift off."""
 FMU_DIR = ROOT / "build" / "fmu"
 DRIVER = Path(__file__).with_name("fmu_driver.py")
 

@@ -10,7 +10,6 @@ so the FMUs run their bundled ``models``.
 """
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -19,7 +18,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from harness.runs import coupling  # noqa: E402
-from portable_driver import scenario_libcosim  # noqa: E402,F401  (libcosim: no project code needed)
+from portable_driver import main, scenario_libcosim  # noqa: E402,F401  (libcosim: no project code needed)
 
 
 def scenario_harness(spec):
@@ -80,13 +79,5 @@ def scenario_failure(spec):
     return result
 
 
-def main() -> int:
-    name, spec_path = sys.argv[1], sys.argv[2]
-    spec = json.loads(Path(spec_path).read_text())
-    result = globals()[f"scenario_{name}"](spec)
-    print("RESULT " + json.dumps(result), flush=True)
-    return 0
-
-
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(main(globals()))

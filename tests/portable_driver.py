@@ -149,10 +149,12 @@ def scenario_libcosim(spec):
             "bundles": bundle_modules()}
 
 
-def main() -> int:
+def main(namespace: dict | None = None) -> int:
+    """Run scenario argv[1] with spec argv[2]; ``namespace``: where the ``scenario_*``
+    functions are (default this module's; tests/coupling_driver.py passes its own)."""
     name, spec_path = sys.argv[1], sys.argv[2]
     spec = json.loads(Path(spec_path).read_text())
-    result = globals()[f"scenario_{name}"](spec)
+    result = (namespace or globals())[f"scenario_{name}"](spec)
     print("RESULT " + json.dumps(result), flush=True)
     return 0
 

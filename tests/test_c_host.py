@@ -12,12 +12,10 @@ import sys
 import numpy as np
 import pytest
 
+from conftest import STATIC_TENSION, WAVES
 from harness.runs.c_host import bare_environment, run_coupled, run_fmu_alone
 
-STATIC_TENSION = 25.4 * 1730.0 + 43200.0      # W L + W_CG of the default ROPOS system [N]
 RUNS = 10
-WAVES = {"wave.kind": 1.0, "wave.height": 2.0, "wave.period": 8.0, "mooring.surge_stiffness": 1e5,
-         "mooring.sway_stiffness": 1e5, "mooring.yaw_stiffness": 1e8}
 
 
 def assert_clean_run(run, started="the build's interpreter"):

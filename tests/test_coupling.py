@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from conftest import FMU_DIR, built_fmu, run_in_fresh_host
+from conftest import FMU_DIR, WAVES, built_fmu, run_in_fresh_host
 from fmu_src.osp_files import CONNECTIONS, INSTANCES, MD_NS, PORTS, SS_NS, system_structure, write_osp_files
 from harness.runs import coupling
 from models.coupled_reference import MonolithicReference
@@ -20,9 +20,6 @@ from test_coupling_reference import rel_rms_difference, rms_dynamic, vessel_setu
 
 DRIVER = Path(__file__).with_name("coupling_driver.py")
 DT, DURATION = 0.02, 60.0
-# regular waves, 2 m / 8 s head seas; soft moorings so the ship does not drift off
-WAVES = {"wave.kind": 1, "wave.height": 2.0, "wave.period": 8.0, "mooring.surge_stiffness": 1e5,
-         "mooring.sway_stiffness": 1e5, "mooring.yaw_stiffness": 1e8}
 GS = ("gauss_seidel:end", "gauss_seidel:path")
 
 
@@ -203,7 +200,7 @@ def test_fmpy_simulate_ssp_runs_the_ssp_without_its_parameter_bindings_or_a_cons
     print(f"fmpy simulate_ssp: max |tension, SSD's binding applied − as run| = {difference:.3g} N")
     assert difference > 1.0
     heave, tension = runs["as_is.vessel.aframe.heave"], runs["as_is.tether.tension.top"]
-    static = 43200.0 + 25.4 * 1730.0
+    static = STATIC_TENSION
     assert heave[0] == 0.0 and tension[0] == pytest.approx(static, rel=1e-9)
     assert runs["as_is.vessel.aframe.tether_tension"][0] == tension[0]      # connected after the step
     db, params, _ = vessel_setup(fmus["vessel"], {})

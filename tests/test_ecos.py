@@ -28,18 +28,14 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from conftest import FMU_DIR, built_fmu, run_in_fresh_host
+from conftest import FMU_DIR, STATIC_TENSION, WAVES, built_fmu, run_in_fresh_host
 from foreign_hosts import ecos_executable, run_ecos
 from fmu_src.osp_files import INITIAL_VALUES, OSP_SSP_NS, PARAMETER_SET, write_osp_files, write_ssp
 
 DRIVER = Path(__file__).with_name("coupling_driver.py")
 DURATION = 60.0
-STATIC_TENSION = 25.4 * 1730.0 + 43200.0      # W L + W_CG of the default ROPOS system [N]
 CSV_RESOLUTION = 5e-7                         # ecos prints 6 decimals
 ROUND_OFF = 1e-9                              # relative: the time values' round-off, with margin
-# regular head waves 2 m / 8 s; soft moorings keep the ship in place (as tests/test_coupling.py)
-WAVES = {"wave.kind": 1, "wave.height": 2.0, "wave.period": 8.0, "mooring.surge_stiffness": 1e5,
-         "mooring.sway_stiffness": 1e5, "mooring.yaw_stiffness": 1e8}
 LOGGED = {"tether": ["tension.top", "cage.heave", "ship.use_acceleration_input"],
           "vessel": ["aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration",
                      "aframe.tether_tension"]}

@@ -17,15 +17,11 @@ import pytest
 
 import fmu_src.build as fmu_build
 from clean_venv import clean_environment
-from conftest import FMU_DIR, run_in_fresh_host
+from conftest import FMU_DIR, STATIC_TENSION, WAVES, run_in_fresh_host
 from fmu_src.bundle import MANIFEST
 from fmu_src.osp_files import write_osp_files
 
 TESTS = Path(__file__).resolve().parent
-STATIC_TENSION = 25.4 * 1730.0 + 43200.0      # W L + W_CG of the default ROPOS system [N]
-# regular head waves 2 m / 8 s; soft moorings keep the ship in place (as tests/test_coupling.py)
-WAVES = {"wave.kind": 1, "wave.height": 2.0, "wave.period": 8.0, "mooring.surge_stiffness": 1e5,
-         "mooring.sway_stiffness": 1e5, "mooring.yaw_stiffness": 1e8}
 DT, DURATION = 0.02, 60.0   # the OspSystemStructure's step
 
 
