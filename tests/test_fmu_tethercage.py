@@ -1,8 +1,6 @@
 """TetherCage.fmu as users' tools see it: compliance, foreign host, state, instances, bad input (acceptance 1, 7)."""
 from __future__ import annotations
 
-import subprocess
-import sys
 import zipfile
 import xml.etree.ElementTree as ET
 
@@ -10,6 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import run_in_fresh_host
+from harness.compliance import check_fmpy_validate, check_fmutool
 from harness.inputs.signals import ramp_in, regular_wave
 from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
@@ -26,17 +25,11 @@ def sheave_inputs(path, duration=60.0, amplitude=1.0, period=6.5):
 
 
 def test_fmpy_validate_reports_no_problem(tethercage_fmu):
-    proc = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(tethercage_fmu)],
-                          capture_output=True, text=True)
-    assert "No problems found" in proc.stdout, proc.stdout + proc.stderr
+    assert check_fmpy_validate(tethercage_fmu) == ("PASS", "No problems found")
 
 
 def test_fmutool_check_passes(tethercage_fmu):
-    fmutool = [sys.executable, "-c", "from fmu_manipulation_toolbox.cli.fmutool import fmutool; fmutool()"]
-    proc = subprocess.run(fmutool + ["-input", str(tethercage_fmu), "-check"], capture_output=True, text=True)
-    text = proc.stdout + proc.stderr
-    assert proc.returncode == 0, text
-    assert "compliant with FMI-2.0" in text and "No semantic error" in text, text
+    assert check_fmutool(tethercage_fmu) == ("PASS", "compliant with FMI-2.0, no semantic error")
 
 
 def test_model_description_declares_units_capabilities_and_the_contract(tethercage_fmu):

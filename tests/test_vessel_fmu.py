@@ -4,8 +4,6 @@ equilibrium under the initial tension, state bit for bit, named errors (issue 4,
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import replace
@@ -14,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import run_in_fresh_host
+from harness.compliance import check_fmpy_validate, check_fmutool
 from fmu_driver import VESSEL_OUTPUTS
 from models.vessel import froude_krylov
 from models.vessel.hydrodb import HydroDatabase
@@ -44,15 +43,11 @@ def resources(vessel_fmu, tmp_path_factory):
 
 
 def test_fmpy_validate_reports_no_problem(vessel_fmu):
-    proc = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(vessel_fmu)], capture_output=True, text=True)
-    assert "No problems found" in proc.stdout, proc.stdout + proc.stderr
+    assert check_fmpy_validate(vessel_fmu) == ("PASS", "No problems found")
 
 
 def test_fmutool_check_passes(vessel_fmu):
-    fmutool = [sys.executable, "-c", "from fmu_manipulation_toolbox.cli.fmutool import fmutool; fmutool()"]
-    proc = subprocess.run(fmutool + ["-input", str(vessel_fmu), "-check"], capture_output=True, text=True)
-    text = proc.stdout + proc.stderr
-    assert proc.returncode == 0 and "compliant with FMI-2.0" in text and "No semantic error" in text, text
+    assert check_fmutool(vessel_fmu) == ("PASS", "compliant with FMI-2.0, no semantic error")
 
 
 def test_model_description_declares_the_contract_and_bundles_the_database(vessel_fmu, resources):
@@ -184,8 +179,7 @@ def test_vessel_fmu_command_builds_a_cylinder(tmp_path):
     out = tmp_path / "Cylinder.fmu"
     assert main(["vessel-fmu", "--hull", "cylinder", "--radius", "5", "--draft", "10",
                  "--member=-6,0,-8,-6,0,1,0.4,1.2", "--output", str(out)]) == 0
-    proc = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(out)], capture_output=True, text=True)
-    assert "No problems found" in proc.stdout, proc.stdout + proc.stderr
+    assert check_fmpy_validate(out) == ("PASS", "No problems found")
     with zipfile.ZipFile(out) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
         members = json.loads(z.read("resources/vessel_defaults.json"))["members"]
@@ -205,8 +199,7 @@ def test_vessel_fmu_command_builds_the_semisub(tmp_path):
     out = tmp_path / "Semisub.fmu"
     assert main(["vessel-fmu", "--hull", "semisub", "--panel-size", "5", "--omega", "0.05", "1.5", "30",
                  "--directions", "1", "--output", str(out)]) == 0
-    proc = subprocess.run([sys.executable, "-m", "fmpy", "validate", str(out)], capture_output=True, text=True)
-    assert "No problems found" in proc.stdout, proc.stdout + proc.stderr
+    assert check_fmpy_validate(out) == ("PASS", "No problems found")
     with zipfile.ZipFile(out) as z:
         root = ET.fromstring(z.read("modelDescription.xml"))
         members = json.loads(z.read("resources/vessel_defaults.json"))["members"]
