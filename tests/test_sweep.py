@@ -282,12 +282,16 @@ def test_coupled_sweep_same_everywhere(fmus, cluster, tmp_path):
 
 
 def test_cases_run_with_single_threaded_blas():
-    import numpy  # noqa: F401
-    controls = execute._openblas_thread_controls()
-    before = [get() for _, get in controls]
+    import scipy.linalg  # noqa: F401  (NumPy's and SciPy's OpenBLAS both loaded)
+    from threadpoolctl import threadpool_info
+
+    def blas_threads():
+        return [(i["filepath"], i["num_threads"]) for i in threadpool_info() if i["user_api"] == "blas"]
+    before = blas_threads()
+    assert before
     with execute.single_threaded_blas():
-        assert all(get() == 1 for _, get in execute._openblas_thread_controls())
-    assert [get() for _, get in controls] == before
+        assert all(threads == 1 for _, threads in blas_threads())
+    assert blas_threads() == before
 
 
 BAD = [

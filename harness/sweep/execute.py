@@ -33,7 +33,6 @@ Executors, each a generator of results in completion order (:func:`results`):
 from __future__ import annotations
 
 import concurrent.futures as cf
-import ctypes
 import multiprocessing
 import os
 import socket
@@ -119,39 +118,10 @@ def _simulate(task: CaseTask) -> tuple[dict, float, float]:
         trajectory.wall_time, load
 
 
-_BLAS_THREADS = (("openblas_set_num_threads", "openblas_get_num_threads"),
-                 ("scipy_openblas_set_num_threads64_", "scipy_openblas_get_num_threads64_"),
-                 ("scipy_openblas_set_num_threads", "scipy_openblas_get_num_threads"),
-                 ("openblas_set_num_threads64_", "openblas_get_num_threads64_"))
-
-
-def _openblas_thread_controls() -> list[tuple]:
-    """(set, get) of the thread count of every OpenBLAS loaded in this process (NumPy's
-    and SciPy's own copies), found in /proc/self/maps; [] where there is none."""
-    try:
-        with open("/proc/self/maps", encoding="utf-8") as maps:
-            paths = sorted({line.split()[-1] for line in maps if "openblas" in
-                            os.path.basename(line.split()[-1]).lower()})
-    except OSError:  # not Linux
-        return []
-    controls = []
-    for path in paths:
-        try:
-            library = ctypes.CDLL(path)
-        except OSError:
-            continue
-        for set_name, get_name in _BLAS_THREADS:
-            if hasattr(library, set_name) and hasattr(library, get_name):
-                getter = getattr(library, get_name)
-                getter.restype = ctypes.c_int
-                controls.append((getattr(library, set_name), getter))
-                break
-    return controls
-
-
 @contextmanager
 def single_threaded_blas():
-    """Run the block with every OpenBLAS of this process on one thread, then restore.
+    """Run the block with every BLAS of this process (NumPy's and SciPy's own OpenBLAS
+    copies) on one thread, then restore (threadpoolctl).
 
     A threaded BLAS splits sums by its thread count, so the vessel model's last bits
     depend on it (the coupled default case's top tension differs in the 15th digit
@@ -161,15 +131,9 @@ def single_threaded_blas():
     wants.  (Machines whose CPUs make OpenBLAS pick other kernels may still differ in
     the last bits: give every worker the same ``OPENBLAS_CORETYPE``.)"""
     import scipy.linalg  # noqa: F401 - loads SciPy's own OpenBLAS before pinning
-    saved = []
-    for setter, getter in _openblas_thread_controls():
-        saved.append((setter, getter()))
-        setter(1)
-    try:
+    from threadpoolctl import threadpool_limits
+    with threadpool_limits(limits=1, user_api="blas"):
         yield
-    finally:
-        for setter, threads in saved:
-            setter(threads)
 
 
 def run_case(task: CaseTask) -> dict:
