@@ -2,7 +2,7 @@
 # Project entry point.
 #   ./build.sh demo   set up from nothing, build the FMUs, run the main job (results folder printed)
 #   ./build.sh test   set up from nothing, build the FMUs, run the whole test suite
-#   ./build.sh fmus   build every FMU into build/fmu/
+#   ./build.sh fmus   build every FMU into build/fmu/ (and the cross-check tree into build/cross-check/)
 #   ./build.sh setup  only create/refresh the project virtualenv (.venv)
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -44,6 +44,8 @@ setup() {
 
 fmus() {
     "$PY" -m fmu_src.build --dest build/fmu
+    # the FMI cross-check vendor tree: the FMUs run by fmpy for their reference results
+    "$PY" -m harness.cross_check --fmus build/fmu --dest build/cross-check
 }
 
 case "${1:-}" in

@@ -145,12 +145,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     for name in args.names:
         print(f"built {build(name, args.dest)}")
-    # Foreign-host files of the coupled system (issue 5) and the FMI cross-check vendor
-    # tree, once both FMUs are there.
+    # Foreign-host files of the coupled system (issue 5), once both FMUs are there.
     if all((args.dest / f"{name}.fmu").exists() for name in ("Vessel", "TetherCage")):
-        from fmu_src.cross_check import write_cross_check_tree
         from fmu_src.osp_files import write_osp_files
-        for path in [*write_osp_files(args.dest), *write_cross_check_tree(args.dest, args.dest.parent / "cross-check")]:
+        for path in write_osp_files(args.dest):
             print(f"wrote {path}")
     return 0
 

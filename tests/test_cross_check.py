@@ -1,4 +1,4 @@
-"""The FMI cross-check vendor tree (fmu_src/cross_check.py): accepted by fmpy's validator,
+"""The FMI cross-check vendor tree (harness/cross_check.py): accepted by fmpy's validator,
 and TetherCage's reference is what the FMU gives for exactly the inputs of its _in.csv."""
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
 from fmpy.util import read_csv, read_ref_opt_file
 
 from conftest import built_fmu
-from fmu_src.cross_check import MODELS, write_cross_check_tree
+from harness.cross_check import MODELS, write_cross_check_tree
 from harness.runs.fmu_runner import FmuSession
 from harness.inputs.signals import ShipMotion
 

@@ -1,5 +1,5 @@
 """The FMI cross-check vendor tree of the project's FMUs
-(``python -m fmu_src.cross_check --fmus build/fmu --dest build/cross-check``).
+(``python -m harness.cross_check --fmus build/fmu --dest build/cross-check``).
 
 For each model it writes ``fmus/2.0/cs/linux64/tethersim/<version>/<Model>/`` as the
 FMI Cross-Check Rules 4.1 (§9.1.4, appendix B) ask, and as
@@ -181,7 +181,7 @@ def write_cross_check_tree(fmu_dir: Path, dest: Path) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m fmu_src.cross_check [--fmus DIR] [--dest DIR]``; returns the exit code
+    """``python -m harness.cross_check [--fmus DIR] [--dest DIR]``; returns the exit code
     (2: a missing FMU or an unwritable folder, 1: a failed run)."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0].replace("\n", " "))
     parser.add_argument("--fmus", type=Path, default=Path("build/fmu"), help="folder of the built FMUs")
