@@ -15,7 +15,6 @@ from a saved and from a serialised state at step ``split``: same outputs, same l
 """
 from __future__ import annotations
 
-import sys
 import time
 from ctypes import byref
 

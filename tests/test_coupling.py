@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from conftest import FMU_DIR, WAVES, built_fmu, run_in_fresh_host
+from conftest import FMU_DIR, STATIC_TENSION, WAVES, built_fmu, run_in_fresh_host
 from fmu_src.osp_files import CONNECTIONS, INSTANCES, MD_NS, PORTS, SS_NS, system_structure, write_osp_files
 from harness.runs import coupling
 from models.coupled_reference import MonolithicReference

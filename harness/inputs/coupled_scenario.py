@@ -65,7 +65,7 @@ from typing import Callable, Iterable, Mapping
 
 import inspect
 
-from harness.inputs.scenario import (PARAMETERS, RUN, ScenarioBase, ScenarioError, Setting, _positive, _toml_value,
+from harness.inputs.scenario import (PARAMETERS, RUN, ScenarioBase, Setting, _positive, _toml_value,
                                      _unknown, apply_layers, flatten, merged_origins, parse_setting, read_toml,
                                      typed_values)
 from models.errors import ParameterError
