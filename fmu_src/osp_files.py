@@ -7,7 +7,7 @@ the FMUs by ``python -m fmu_src.build``:
   ``LinearVelocity`` (the sheave's heave velocity), plus the sheave's position;
 * ``OspSystemStructure.xml`` — the coupled system for libcosim (``cosim`` /
   libcosimpy ``CosimExecution.from_osp_config_file``): the four one-to-one connections of
-  ``harness.runs.coupling.CONNECTIONS``, a fixed-step base step size and TetherCage's
+  ``fmu_src.interface.CONNECTIONS``, a fixed-step base step size and TetherCage's
   ``ship.use_acceleration_input = true``;
 * ``TetherVessel.ssp`` — an SSP 1.0 package of the same system (``SystemStructure.ssd`` +
   both FMUs in ``resources/``). The initial values are ParameterBindings that all carry
@@ -23,7 +23,7 @@ TetherCage → Vessel (:data:`WITH_WINCH`): ``OspSystemStructure_winch.xml``,
 ``LinearMechanicalPort`` of the line pull ``tension.top`` and the rope speed
 ``winch.payout_rate``, plus the pay-out and the sheave heave it measures), written by
 ``write_osp_files(dest, system=WITH_WINCH)``; the connections are the two-FMU ones plus
-those of ``harness.runs.coupling.WINCH_CONNECTIONS``, the initial values the same (the
+those of ``fmu_src.interface.WINCH_CONNECTIONS``, the initial values the same (the
 winch at its FMU defaults).
 
 The connections are plain variable connections (not variable-group connections), so a
@@ -36,17 +36,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+from fmu_src.interface import (CONNECTIONS, INSTANCES, PAYOUT, SHEAVE, TENSION_IN, TENSION_OUT, TETHER_SHIP,
+                               USE_ACCELERATION, WINCH_CONNECTIONS, WINCH_INSTANCES, WINCH_TENSION_IN)
+
 MD_NS = "https://open-simulation-platform.com/OspModelDescription/1.0.0"
 SS_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 BASE_STEP = 0.02
-INSTANCES = {"vessel": "Vessel", "tether": "TetherCage"}
-# (from instance, variable, to instance, variable); harness.runs.coupling.CONNECTIONS by FMU name
-CONNECTIONS = (("vessel", "aframe.heave", "tether", "ship.heave"),
-               ("vessel", "aframe.heave_velocity", "tether", "ship.heave_velocity"),
-               ("vessel", "aframe.heave_acceleration", "tether", "ship.heave_acceleration"),
-               ("tether", "tension.top", "vessel", "aframe.tether_tension"))
-GROUPED = {("aframe.heave_velocity", "ship.heave_velocity"), ("tension.top", "aframe.tether_tension")}
-INITIAL_VALUES = {"tether": {"ship.use_acceleration_input": ("Boolean", "true")}}
+GROUPED = {(SHEAVE[1], TETHER_SHIP[1]), (TENSION_OUT, TENSION_IN)}
+INITIAL_VALUES = {"tether": {USE_ACCELERATION: ("Boolean", "true")}}
 # The ParameterSet name of every component's initial values in the SSD: one name for the
 # system, since ecos groups the sets by name and applies one name (``--parameterSet``).
 PARAMETER_SET = "initialValues"
@@ -55,17 +52,11 @@ OSP_SSP_NS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 # name: (kg, m, s) exponents
 UNITS = {"N": (1, 1, -2), "m": (0, 1, 0), "m/s": (0, 1, -1), "m/s2": (0, 1, -2)}
 # FMU: (port force variable, velocity variable, position variable)
-PORTS = {"TetherCage": ("tension.top", "ship.heave_velocity", "ship.heave"),
-         "Vessel": ("aframe.tether_tension", "aframe.heave_velocity", "aframe.heave")}
+PORTS = {"TetherCage": (TENSION_OUT, TETHER_SHIP[1], TETHER_SHIP[0]),
+         "Vessel": (TENSION_IN, SHEAVE[1], SHEAVE[0])}
 # Winch.fmu's drum port (force, velocity, position) and the sheave heave it measures
-WINCH_PORT = ("tension.top", "winch.payout_rate", "winch.payout")
-WINCH_SHEAVE = "aframe.heave"
-# by instance; harness.runs.coupling.WINCH_CONNECTIONS by FMU name
-WINCH_CONNECTIONS = (*(("vessel", name, "winch", name)
-                       for name in ("aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration")),
-                     ("winch", "winch.payout", "tether", "winch.payout"),
-                     ("winch", "winch.payout_rate", "tether", "winch.payout_rate"),
-                     ("tether", "tension.top", "winch", "tension.top"))
+WINCH_PORT = (WINCH_TENSION_IN, PAYOUT[1], PAYOUT[0])
+WINCH_SHEAVE = SHEAVE[0]
 
 
 @dataclass(frozen=True)
@@ -85,7 +76,7 @@ class System:
 TWO_BODY = System("TetherVessel", INSTANCES, CONNECTIONS, INITIAL_VALUES, "OspSystemStructure.xml",
                   "TetherVessel.ssp")
 """Vessel + TetherCage (issue 5)."""
-WITH_WINCH = System("TetherVesselWinch", {**INSTANCES, "winch": "Winch"}, CONNECTIONS + WINCH_CONNECTIONS,
+WITH_WINCH = System("TetherVesselWinch", WINCH_INSTANCES, CONNECTIONS + WINCH_CONNECTIONS,
                     INITIAL_VALUES, "OspSystemStructure_winch.xml", "TetherVesselWinch.ssp")
 """Vessel → Winch → TetherCage → Vessel (issue 12)."""
 

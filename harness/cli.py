@@ -31,7 +31,8 @@ import tempfile
 import textwrap
 from pathlib import Path
 
-from harness.runs.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, DEFAULT_WINCH_FMU, FmuError
+from harness.runs.fmi_slave import FmuError
+from harness.runs.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, DEFAULT_WINCH_FMU
 from harness.inputs.scenario import MAIN_JOB_NOTE, ScenarioBase, ScenarioError, load_scenario
 from harness.inputs.signals import SignalFileError
 

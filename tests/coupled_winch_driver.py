@@ -45,7 +45,7 @@ def scenario_harness(spec):
 def scenario_failure(spec):
     """Each of ``spec["runs"]`` expected to fail: the FmuError's message by key (and that
     the host went on to the next)."""
-    from harness.runs.fmu_runner import FmuError
+    from harness.runs.fmi_slave import FmuError
     result = {}
     for key, run_spec in spec["runs"].items():
         try:

@@ -67,7 +67,7 @@ def scenario_fmpy_ssp(spec):
 def scenario_failure(spec):
     """Each master of ``spec["masters"]`` with parameters an FMU rejects: the FmuError's
     message, per master (and that the host went on to the next)."""
-    from harness.runs.fmu_runner import FmuError
+    from harness.runs.fmi_slave import FmuError
     result = {}
     for master in spec["masters"]:
         try:

@@ -44,11 +44,18 @@ def test_osp_and_ssp_files_describe_the_coupled_system(fmus):
     ns = {"s": SS_NS}
     root = ET.parse(FMU_DIR / "OspSystemStructure.xml").getroot()
     assert root.find("s:BaseStepSize", ns).text == "0.02"
-    pairs = {(c[0].get("simulator"), c[0].get("name"), c[1].get("simulator"), c[1].get("name"))
-             for c in root.find("s:Connections", ns)}
-    assert pairs == set(CONNECTIONS) and len(CONNECTIONS) == 4
-    assert {(c[0], c[1], c[3]) for c in CONNECTIONS} == {("vessel" if a == "Vessel" else "tether", va, vb)
-                                                         for a, va, _, vb in coupling.CONNECTIONS}
+    # the written file, read on its own: each simulator's FMU, each connection by FMU name
+    fmu_of = {s.get("name"): Path(s.get("source")).stem for s in root.find("s:Simulators", ns)}
+    assert fmu_of == {"vessel": "Vessel", "tether": "TetherCage"} == INSTANCES
+    written = [(fmu_of[c[0].get("simulator")], c[0].get("name"), fmu_of[c[1].get("simulator")], c[1].get("name"))
+               for c in root.find("s:Connections", ns)]
+    assert written == list(coupling.CONNECTIONS) and len(written) == 4   # what the masters connect
+    # every connection from an output of one FMU to an input of the other, in the same unit
+    variables = {fmu: {v.name: v for v in read_model_description(fmus[instance]).modelVariables}
+                 for instance, fmu in fmu_of.items()}
+    for a, va, b, vb in written:
+        source, target = variables[a][va], variables[b][vb]
+        assert (a != b, source.causality, target.causality, source.unit) == (True, "output", "input", target.unit), va
     value = root.find("s:Simulators/s:Simulator[@name='tether']/s:InitialValues/s:InitialValue", ns)
     assert value.get("variable") == "ship.use_acceleration_input" and value[0].get("value") == "true"
     for fmu_name, port in PORTS.items():

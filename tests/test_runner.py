@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.runs.fmu_runner import FmuError, FmuSession, simulate
+from harness.runs.fmi_slave import FmuError
+from harness.runs.fmu_runner import FmuSession, simulate
 from harness.analyses.report import analyse, static_tensions
 from harness.inputs.scenario import load_scenario
 from harness.inputs.ship_input import ship_motion

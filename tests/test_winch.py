@@ -21,7 +21,7 @@ from fmpy.fmi2 import FMU2Slave
 
 from harness.compliance import CHECKS
 from harness.runs.coupling import WINCH_REAL_OUT as OUTPUTS
-from harness.runs.fmu_runner import FmuLog, set_by_name
+from harness.runs.fmi_slave import FmuLog, set_by_name
 from models.errors import InputError, ParameterError
 from models.parameter_fields import with_structured_names
 from models.winch.winch_analytic import (acceleration_limited_amplitude, clipped_sine_fraction, payout_response,
@@ -384,7 +384,7 @@ def unpacked(winch_fmu):
 def start(unpacked, params: dict, name: str = "winch", inputs=None):
     """An instance in initialisation mode with ``params`` and the Real ``inputs`` (a row
     in INPUT_NAMES order) set, and its log (a failed instance is never freed:
-    fmu_runner.release)."""
+    fmi_slave.release)."""
     description, folder, variables = unpacked
     log = FmuLog()
     slave = FMU2Slave(guid=description.guid, unzipDirectory=folder,

@@ -201,13 +201,15 @@ their velocities, ``wave.elevation``) at each communication point,
 is a terminal, and only once the run has taken a few seconds).
 
 FMUs: pythonfmu FMUs run in this interpreter and put their resources folder first on
-``sys.path`` (:meth:`Slave.close` takes it off again); call the masters in a fresh
-process, or in one that has already imported the project's own ``models``, ``fmu_src``
-and ``pythonfmu`` packages.
+``sys.path`` (:meth:`harness.runs.fmi_slave.Slave.close` takes it off again); call the
+masters in a fresh process, or in one that has already imported the project's own
+``models``, ``fmu_src`` and ``pythonfmu`` packages. Each FMU is driven through
+:class:`harness.runs.fmi_slave.Slave`, the winch through
+:class:`harness.runs.winch_step.WinchStepper` (as by ``tethersim run``); the variable
+names and connections are :mod:`fmu_src.interface`'s.
 """
 from __future__ import annotations
 
-import shutil
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -215,76 +217,21 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 
-from fmu_src import osp_files
+from fmu_src import interface
+from fmu_src.interface import (PAYOUT, SHEAVE, TENSION_IN, TENSION_OUT, TETHER_SHIP, USE_ACCELERATION, WINCH_COMMANDS,
+                               WINCH_REAL_OUT, WINCH_SATURATED)
 from harness.inputs.winch_settings import programme_step_means
-from harness.runs.fmu_runner import FmuError, FmuLog, forget_resources, progress_bar, release, set_by_name
+from harness.runs.fmi_slave import Slave, instances
+from harness.runs.fmu_runner import progress_bar
+from harness.runs.winch_step import WinchStepper
 
-SHEAVE = ("aframe.heave", "aframe.heave_velocity", "aframe.heave_acceleration")
-TETHER_IN = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
-TENSION_OUT, TENSION_IN = "tension.top", "aframe.tether_tension"
-
-
-def _by_fmu(connections: tuple) -> tuple:
-    """fmu_src.osp_files' connections (by instance) with FMU names as the instances."""
-    fmu = osp_files.WITH_WINCH.instances
-    return tuple((fmu[a], va, fmu[b], vb) for a, va, b, vb in connections)
-
-
-CONNECTIONS = _by_fmu(osp_files.CONNECTIONS)
+CONNECTIONS = interface.by_fmu(interface.CONNECTIONS)
 """Vessel ↔ TetherCage, one to one (from FMU, variable, to FMU, variable)."""
-PAYOUT = ("winch.payout", "winch.payout_rate")
-"""Winch.fmu's pay-out outputs and TetherCage's inputs of the same names (m, m/s; + pays out)."""
-WINCH_TENSION_IN = "tension.top"
-"""Winch.fmu's input of the load on the drum [N]."""
-WINCH_REAL_OUT = (*PAYOUT, "winch.power", "winch.energy")
-WINCH_SATURATED = "winch.saturated"
-WINCH_COMMANDS = ("winch.speed_command", "winch.length_setpoint")
-"""The Winch.fmu inputs a programme may drive (m/s, + pays out; m)."""
+WINCH_CONNECTIONS = interface.by_fmu(interface.WINCH_CONNECTIONS)
+"""The connections a winch adds to :data:`CONNECTIONS` (one to one)."""
 TETHER_WINCH_OUT = ("tether.deployed_length", "cage.depth")
 """TetherCage outputs recorded besides tension and cage heave in a run with a winch (m)."""
-WINCH_CONNECTIONS = _by_fmu(osp_files.WINCH_CONNECTIONS)
-"""The connections a winch adds to :data:`CONNECTIONS` (one to one)."""
-
-
-class Slave:
-    """One fmpy FMU2Slave with variables by name; parameters set in initialisation mode."""
-
-    def __init__(self, fmu: str | Path, instance_name: str, unzip_dir: str | None = None):
-        self.md = read_model_description(str(fmu))
-        self._owns_dir = unzip_dir is None
-        self.dir = unzip_dir or extract(str(fmu))
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
-        self.log = FmuLog()
-        self.failed = False                 # an FMI call of the run failed
-
-    def vr(self, names) -> list[int]:
-        return [self.vars[n].valueReference for n in names]
-
-    def start(self, params: dict, t0: float = 0.0) -> None:
-        """instantiate, setupExperiment, enterInitializationMode, set ``params``."""
-        self.fmu.instantiate(callbacks=self.log.callbacks, loggingOn=True)
-        self.fmu.setupExperiment(startTime=t0)
-        self.fmu.enterInitializationMode()
-        self.set(params)
-
-    def set(self, values: dict) -> None:
-        set_by_name(self.fmu, self.vars, values)
-
-    def close(self) -> None:
-        """Terminate and free the instance (unless a call failed: harness.runs.fmu_runner.release);
-        remove the extraction folder if it is ours."""
-        try:
-            release(self.fmu, self.failed, terminate=True)
-        finally:
-            forget_resources(self.dir)
-            if self._owns_dir:
-                shutil.rmtree(self.dir, ignore_errors=True)
 
 
 @dataclass
@@ -374,57 +321,6 @@ def _energies(run: CoupledRun) -> None:
     run.energy_throughput = float(np.sum(throughput))
 
 
-class _Winch:
-    """Winch.fmu in a master run: its inputs, the programme's commands for each step, and
-    the record of its outputs (n+1) and of the pay-out TetherCage was given (n, 2).
-
-    What the tether is given of the winch follows the master's treatment of the sheave:
-    ``"start"`` the outputs at the start of the step (Jacobi), ``"end"`` those at the end
-    of the winch's step (Gauss–Seidel, one to one), ``"path"`` the pay-out at the start
-    with the step's mean rate ``(p(t+dt) - p(t)) / dt`` (so the tether ends the step at the
-    winch's end pay-out)."""
-
-    def __init__(self, slave: Slave, commands: Mapping[str, np.ndarray], n: int, dt: float):
-        self.fmu, self.dt = slave.fmu, dt
-        self.names = list(commands)
-        self.commands = np.column_stack([commands[name] for name in self.names]) if commands else np.empty((n, 0))
-        self.in_refs = slave.vr([*SHEAVE, WINCH_TENSION_IN, *self.names])
-        self.out_refs, self.saturated_ref = slave.vr(WINCH_REAL_OUT), slave.vr([WINCH_SATURATED])
-        self.outputs, self.saturated = np.empty((n + 1, len(WINCH_REAL_OUT))), np.empty(n + 1, dtype=bool)
-        self.payout_input = np.empty((n, 2))
-        self.trial, self.trial_saturated, self.trial_payout = None, False, None
-        self.outputs[0], self.saturated[0] = self.fmu.getReal(self.out_refs), self.fmu.getBoolean(self.saturated_ref)[0]
-
-    def step(self, k: int, t: float, sheave, tension: float, tether_sees: str) -> list[float]:
-        """Set the winch's inputs for step k (the sheave state ``sheave`` and load ``tension``
-        it holds over the step, the programme's commands), take its step, and return the
-        pay-out and rate for the tether (``tether_sees``: the class docstring); the outputs
-        are kept as the trial of step k (:meth:`accept` records them)."""
-        self.fmu.setReal(self.in_refs, [*sheave, tension, *self.commands[k]])
-        start = self.outputs[k]
-        self.fmu.doStep(t, self.dt)
-        self.trial = end = self.fmu.getReal(self.out_refs)
-        self.trial_saturated = self.fmu.getBoolean(self.saturated_ref)[0]
-        if tether_sees == "start":
-            self.trial_payout = [start[0], start[1]]
-        elif tether_sees == "end":
-            self.trial_payout = end[:2]
-        else:
-            self.trial_payout = [start[0], (end[0] - start[0]) / self.dt]
-        return self.trial_payout
-
-    def accept(self, k: int) -> None:
-        self.outputs[k + 1], self.saturated[k + 1], self.payout_input[k] = \
-            self.trial, self.trial_saturated, self.trial_payout
-
-    def record(self, tether_extra: np.ndarray) -> dict:
-        """CoupledRun's ``winch_outputs``, ``winch_inputs`` and ``payout_input``."""
-        outputs = {**dict(zip(WINCH_REAL_OUT, self.outputs.T)), WINCH_SATURATED: self.saturated,
-                   **dict(zip(TETHER_WINCH_OUT, tether_extra.T))}
-        return {"winch_outputs": outputs, "winch_inputs": dict(zip(self.names, self.commands.T)),
-                "payout_input": self.payout_input}
-
-
 @dataclass(frozen=True)
 class WinchSetup:
     """The optional third FMU of a master run: Winch.fmu, its parameters by name and its
@@ -448,43 +344,30 @@ def _winch_setup(winch) -> WinchSetup | None:
 
 
 @contextmanager
-def _session(vessel_fmu, tether_fmu, vessel_params, tether_params, winch: WinchSetup | None = None,
-             commands: Mapping[str, np.ndarray] | None = None):
-    """(vessel, tether, winch or None, static top tension) for one master run: the tether
-    initialised first (with its sheave at rest and, with a winch, nothing paid out), the
-    vessel in equilibrium under its static tension, then the winch with the vessel's sheave
-    state, that tension and the programme's first commands; all closed at the end. A failed
-    FMI call raises FmuError with the FMUs' own error messages
-    (harness.runs.fmu_runner.FmuError)."""
-    slaves = []
-    try:
+def _session(vessel_fmu, tether_fmu, vessel_params, tether_params, n: int, dt: float,
+             winch: WinchSetup | None = None, commands: Mapping[str, np.ndarray] | None = None):
+    """(vessel, tether, winch stepper or None, static top tension) for one master run of
+    ``n`` steps of ``dt``: the tether initialised first (with its sheave at rest and, with a
+    winch, nothing paid out), the vessel in equilibrium under its static tension, then the
+    winch with the vessel's sheave state, that tension and the programme's first commands;
+    all closed at the end. A failed FMI call raises FmuError with the FMUs' own error
+    messages (harness.runs.fmi_slave.instances)."""
+    with instances() as slaves:
         tether = Slave(tether_fmu, "tether")
         slaves.append(tether)
-        tether.start({**(tether_params or {}), "ship.use_acceleration_input": True})
-        tether.set(dict(zip(TETHER_IN + (PAYOUT if winch else ()), (0.0,) * 5)))
-        tether.fmu.exitInitializationMode()
+        tether.initialise({**(tether_params or {}), USE_ACCELERATION: True},
+                          dict(zip(TETHER_SHIP + (PAYOUT if winch else ()), (0.0,) * 5)))
         static = float(tether.fmu.getReal(tether.vr([TENSION_OUT]))[0])
         vessel = Slave(vessel_fmu, "vessel")
         slaves.append(vessel)
-        vessel.start({**(vessel_params or {}), TENSION_IN: static})
-        vessel.fmu.exitInitializationMode()
-        winch_slave = None
+        vessel.initialise(vessel_params or {}, {TENSION_IN: static})
+        stepper = None
         if winch is not None:
             winch_slave = Slave(winch.fmu, "winch")
             slaves.append(winch_slave)
-            winch_slave.start(dict(winch.parameters))
-            first = {name: float(values[0]) for name, values in (commands or {}).items() if len(values)}
-            winch_slave.set({**dict(zip(SHEAVE, vessel.fmu.getReal(vessel.vr(SHEAVE)))), WINCH_TENSION_IN: static,
-                             **first})
-            winch_slave.fmu.exitInitializationMode()
-        yield vessel, tether, winch_slave, static
-    except FMICallException as err:
-        for slave in slaves:
-            slave.failed = True
-        raise FmuError(str(err), [text for slave in slaves for text in slave.log.errors()]) from None
-    finally:
-        for slave in reversed(slaves):
-            slave.close()
+            stepper = WinchStepper(winch_slave, winch.parameters, commands or {},
+                                   vessel.fmu.getReal(vessel.vr(SHEAVE)), static, n, dt)
+        yield vessel, tether, stepper, static
 
 
 def _other_outputs(vessel) -> list[str]:
@@ -497,19 +380,20 @@ class _Exchange:
     """The FMUs of one master run, what they exchange at each step and the run's record:
     sheave (n+1, 3), the tether's outputs (n+1, 2: tension, cage heave; with a winch also
     deployed length and cage depth), tether inputs (n, 3), vessel tension input (n), the
-    vessel's other outputs (n+1, m) — first samples read at construction — and the winch
-    (:class:`_Winch`) if there is one.
+    vessel's other outputs (n+1, m) — first samples read at construction — and, with the
+    winch (:class:`~harness.runs.winch_step.WinchStepper`), the pay-out and rate the tether
+    was given (n, 2).
 
     :meth:`jacobi` takes step k the Jacobi way; :meth:`sequential` takes one Gauss–Seidel
     step pair with a given held tension (the iterative master's trial too) without
     recording it, :meth:`accept` records it."""
 
-    def __init__(self, vessel: Slave, tether: Slave, winch: Slave | None, commands, n: int, dt: float):
+    def __init__(self, vessel: Slave, tether: Slave, winch: WinchStepper | None, n: int, dt: float):
         self.dt, self.names = dt, _other_outputs(vessel)
         self.vf, self.tf = vessel.fmu, tether.fmu
         self.v_in = vessel.vr([TENSION_IN])
         self.v_all = vessel.vr(SHEAVE) + vessel.vr(self.names)     # the sheave, then the other outputs
-        self.t_in = tether.vr(TETHER_IN + (PAYOUT if winch else ()))
+        self.t_in = tether.vr(TETHER_SHIP + (PAYOUT if winch else ()))
         self.t_out = tether.vr((TENSION_OUT, "cage.heave") + (TETHER_WINCH_OUT if winch else ()))
         self.sheave, self.tether_out = np.empty((n + 1, 3)), np.empty((n + 1, len(self.t_out)))
         self.other = np.empty((n + 1, len(self.names)))
@@ -517,8 +401,15 @@ class _Exchange:
         row = self.vf.getReal(self.v_all)
         self.sheave[0], self.other[0] = row[:3], row[3:]
         self.tether_out[0] = self.tf.getReal(self.t_out)
-        self.winch = _Winch(winch, commands, n, dt) if winch is not None else None
+        self.winch = winch
+        self.payout_input, self.trial_payout = np.empty((n, 2)), ()
         self.snap_ref = tether.vr(["snap.count"]) if winch is not None else None
+
+    def _step_winch(self, k: int, t: float, sheave, tension: float, tether_sees: str):
+        """The winch's step k (harness.runs.winch_step.WinchStepper.step); the pay-out the
+        tether gets (none without a winch), kept as the trial's."""
+        self.trial_payout = self.winch.step(k, t, sheave, tension, tether_sees) if self.winch else ()
+        return self.trial_payout
 
     def jacobi(self, k: int, t: float) -> None:
         """Step k, Jacobi: every FMU from the values at the start of the step (the winch
@@ -527,7 +418,7 @@ class _Exchange:
         self.tension_in[k] = T
         self.vf.setReal(self.v_in, [T])
         self.tin[k] = self.sheave[k]
-        payout = self.winch.step(k, t, self.sheave[k], T, "start") if self.winch else ()
+        payout = self._step_winch(k, t, self.sheave[k], T, "start")
         self.tf.setReal(self.t_in, [*self.tin[k], *payout])
         self.vf.doStep(t, dt)
         self.tf.doStep(t, dt)
@@ -535,7 +426,7 @@ class _Exchange:
         self.sheave[k + 1], self.other[k + 1] = row[:3], row[3:]
         self.tether_out[k + 1] = self.tf.getReal(self.t_out)
         if self.winch:
-            self.winch.accept(k)
+            self.payout_input[k] = payout
 
     def sequential(self, k: int, t: float, T: float, path: bool):
         """One step pair from t: the vessel with ``T`` held, then the winch, then the tether;
@@ -548,17 +439,18 @@ class _Exchange:
         row = self.vf.getReal(self.v_all)
         s = self.sheave[k]
         sheave_in = (s[0], s[1], (row[1] - s[1]) / dt) if path else row[:3]
-        payout = self.winch.step(k, t, sheave_in, T, "path" if path else "end") if self.winch else ()
+        payout = self._step_winch(k, t, sheave_in, T, "path" if path else "end")
         self.tf.setReal(self.t_in, [*sheave_in, *payout])
         self.tf.doStep(t, dt)
         return row, sheave_in, self.tf.getReal(self.t_out)
 
     def accept(self, k: int, T: float, trial) -> None:
+        """Record step k's (last) trial; the winch recorded its outputs when it stepped."""
         row, sheave_in, tether_row = trial
         self.tension_in[k], self.tin[k] = T, sheave_in
         self.sheave[k + 1], self.other[k + 1], self.tether_out[k + 1] = row[:3], row[3:], tether_row
         if self.winch:
-            self.winch.accept(k)
+            self.payout_input[k] = self.trial_payout
 
     def run_fields(self) -> dict:
         """CoupledRun's recorded fields (all but master, dt, time and the static tension)."""
@@ -566,8 +458,11 @@ class _Exchange:
                   "tension_input": self.tension_in, "cage_heave": self.tether_out[:, 1].copy(),
                   "vessel_outputs": dict(zip(self.names, self.other.T))}
         if self.winch:
-            fields.update(self.winch.record(self.tether_out[:, 2:]),
-                          snap_count=int(self.tf.getInteger(self.snap_ref)[0]))
+            w = self.winch
+            outputs = {**{name: w.record.column(name) for name in (*WINCH_REAL_OUT, WINCH_SATURATED)},
+                       **dict(zip(TETHER_WINCH_OUT, self.tether_out[:, 2:].T))}
+            fields.update(winch_outputs=outputs, winch_inputs=dict(zip(w.names, w.commands.T)),
+                          payout_input=self.payout_input, snap_count=int(self.tf.getInteger(self.snap_ref)[0]))
         return fields
 
 
@@ -586,9 +481,9 @@ def _exchange(vessel_fmu, tether_fmu, vessel_params, tether_params, winch, durat
     n = int(round(duration / dt))
     winch = _winch_setup(winch)
     commands = winch.commands(dt, n) if winch is not None else {}
-    with _session(vessel_fmu, tether_fmu, vessel_params, tether_params, winch, commands) as \
-            (vessel, tether, winch_slave, static):
-        yield _Exchange(vessel, tether, winch_slave, commands, n, dt), n, static
+    with _session(vessel_fmu, tether_fmu, vessel_params, tether_params, n, dt, winch, commands) as \
+            (vessel, tether, stepper, static):
+        yield _Exchange(vessel, tether, stepper, n, dt), n, static
 
 
 def _run(master, vessel_fmu, tether_fmu, duration, dt, vessel_params, tether_params, tether_input="end",

@@ -10,10 +10,8 @@ starts with the sheave at ``heave[0]``.
 
 Units and signs are the FMU's: SI, heave positive UP, tension positive in tension.
 
-fmpy reports a failed FMI call as ``FMICallException`` ("fmi2DoStep failed with status
-3"); the FMU says why in its log (e.g. ``tether.elements: must be >= 1, got 0``).  The
-runner captures the log through fmpy's logger callback and raises :class:`FmuError`
-carrying those messages.
+A failed FMI call raises :class:`harness.runs.fmi_slave.FmuError` carrying the FMU's own
+error messages (its log, captured through fmpy's logger callback).
 """
 
 from __future__ import annotations
@@ -22,48 +20,23 @@ import errno
 import shutil
 import sys
 import time as clock
-from ctypes import byref
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import Iterator, Mapping
 
 import numpy as np
-from fmpy import calloc, extract, free, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
+from fmpy import extract, read_model_description
 from tqdm import tqdm
 
+from fmu_src.interface import TETHER_SHIP
 from harness.inputs.signals import ShipMotion
+from harness.runs.fmi_slave import OutputRecord, Slave, forget_resources, instances
 
 DEFAULT_FMU = Path(__file__).resolve().parents[2] / "build" / "fmu" / "TetherCage.fmu"
 DEFAULT_VESSEL_FMU = DEFAULT_FMU.with_name("Vessel.fmu")  # the default ship (harness.runs.coupled_job)
 DEFAULT_WINCH_FMU = DEFAULT_FMU.with_name("Winch.fmu")  # a scenario's [winch] (harness.runs.winch_runner)
-INPUTS = ("ship.heave", "ship.heave_velocity", "ship.heave_acceleration")
-_ERROR = 3  # fmi2Error: log messages at or above it explain a failure
 PROGRESS_CHUNK = 2000  # steps between progress-bar updates
 _PROGRESS_DELAY = 3.0  # s of wall time before the bar appears
-
-
-def set_by_name(slave: FMU2Slave, variables: Mapping[str, object],
-                values: Mapping[str, object]) -> None:
-    """Set FMU variables by name, each through the setter of its declared type
-    (``variables``: name → fmpy ScalarVariable)."""
-    setters = {"Real": (slave.setReal, float), "Integer": (slave.setInteger, int),
-               "Boolean": (slave.setBoolean, bool), "String": (slave.setString, str)}
-    for name, value in values.items():
-        variable = variables[name]
-        setter, cast = setters[variable.type]
-        setter([variable.valueReference], [cast(value)])
-
-
-def forget_resources(folder: str | Path) -> None:
-    """Take an extracted FMU's ``resources`` folder off ``sys.path``: pythonfmu runs the
-    slave in this interpreter and puts it first there; once the FMU is freed, later
-    imports must not look in it."""
-    resources = str(Path(folder) / "resources")
-    sys.path[:] = [p for p in sys.path if p != resources]
 
 
 def progress_bar(total: int, description: str, progress: bool | None) -> tqdm:
@@ -72,15 +45,6 @@ def progress_bar(total: int, description: str, progress: bool | None) -> tqdm:
     return tqdm(total=total, unit="step", unit_scale=True, delay=_PROGRESS_DELAY,
                 disable=not (sys.stderr.isatty() if progress is None else progress),
                 desc=description)
-
-
-class FmuError(RuntimeError):
-    """An FMI call failed; the message is the FMU's own explanation (its error log)."""
-
-    def __init__(self, call: str, messages: list[str]) -> None:
-        self.call = call
-        self.messages = messages
-        super().__init__("; ".join(messages) if messages else call)
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,84 +75,32 @@ class Trajectory:
         return self.signals[name]
 
 
-def release(slave: FMU2Slave, failed: bool, terminate: bool = False) -> None:
-    """fmi2Terminate (if ``terminate``) and fmi2FreeInstance, unless an FMI call on the
-    instance failed. Freeing a pythonfmu 0.7.0 instance after a failure and then
-    instantiating the FMU again in the same process was measured to crash the host
-    (segmentation fault in 3 of 10 coupled runs with a rejected parameter, none in 20
-    without the free; after fmi2Fatal no call is allowed anyway), so a failed instance is
-    left to the process's exit."""
-    if not failed:
-        if terminate:
-            slave.terminate()
-        slave.freeInstance()
+def progress_steps(steps: int, description: str, progress: bool | None) -> Iterator[int]:
+    """``range(steps)`` with a :func:`progress_bar` updated every :data:`PROGRESS_CHUNK`
+    steps (cheap enough for a tight loop)."""
+    with progress_bar(steps, description, progress) as bar:
+        for k in range(steps):
+            yield k
+            if (k + 1) % PROGRESS_CHUNK == 0:
+                bar.update(PROGRESS_CHUNK)
+        bar.update(steps % PROGRESS_CHUNK)
 
 
-class FmuLog:
-    """Collects the FMU's log messages through an fmi2CallbackLogger."""
-
-    def __init__(self) -> None:
-        self.messages: list[tuple[int, str]] = []
-
-        def record(_component, _instance, status, _category, message) -> None:
-            self.messages.append((status, message.decode("utf-8", "replace")))
-
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(record)
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self.callbacks))  # formats the variadic message in C
-
-    def errors(self) -> list[str]:
-        """Messages of status error or fatal, the model's own first (pythonfmu adds a
-        generic fatal 'py exception' line after it)."""
-        errors = [text for status, text in self.messages if status >= _ERROR]
-        specific = [text for text in errors if "Fatal py exception" not in text]
-        return specific or errors
-
-
-class OutputRecord:
-    """Every output of one FMU instance in preallocated arrays, one row a communication
-    point: :meth:`read` fills a row, :meth:`column` is one output's array (a view, filled
-    as the rows are), :meth:`signals` all of them by name in model-description order."""
-
-    _DTYPES = {"Real": float, "Integer": np.int64, "Boolean": bool}
-
-    def __init__(self, slave: FMU2Slave, outputs: list, samples: int) -> None:
-        getters = {"Real": slave.getReal, "Integer": slave.getInteger,
-                   "Boolean": slave.getBoolean}
-        self.outputs = outputs
-        self.groups = []  # (getter, value references, record array, variables), one per type
-        for kind, getter in getters.items():
-            group = [v for v in outputs if v.type == kind]
-            if group:
-                self.groups.append((getter, [v.valueReference for v in group],
-                                    np.empty((samples, len(group)), dtype=self._DTYPES[kind]),
-                                    group))
-        self._columns = {variable.name: array[:, column] for _, _, array, group in self.groups
-                         for column, variable in enumerate(group)}
-
-    def read(self, row: int) -> None:
-        """Every output's current value into row ``row``."""
-        for getter, references, array, _ in self.groups:
-            array[row] = getter(references)
-
-    def column(self, name: str) -> np.ndarray:
-        return self._columns[name]
-
-    def signals(self) -> dict[str, np.ndarray]:
-        return {variable.name: self._columns[variable.name] for variable in self.outputs}
+def sheave_samples(motion: ShipMotion) -> np.ndarray:
+    """The motion's (heave [m, up], velocity [m/s], acceleration [m/s²]) samples, one row a
+    sample: TetherCage's ship inputs in their order."""
+    return np.column_stack([motion.heave, motion.velocity, motion.acceleration])
 
 
 class FmuSession:
     """An FMU extracted once for several runs: ``with FmuSession(path) as fmu: fmu.run(…)``.
 
     ``inputs``: the input variables the FMU must have (:meth:`run` drives TetherCage's
-    ship inputs; other hosts instantiate with :meth:`start`).  The extraction folder is
+    ship inputs; other hosts make instances with :meth:`slave`).  The extraction folder is
     removed on leaving the ``with`` block.
     """
 
-    def __init__(self, path: str | Path = DEFAULT_FMU, inputs: tuple[str, ...] = INPUTS) -> None:
+    def __init__(self, path: str | Path = DEFAULT_FMU, inputs: tuple[str, ...] = TETHER_SHIP) -> None:
         self.path = Path(path).resolve()
         if not self.path.is_file():
             raise FileNotFoundError(errno.ENOENT, "FMU not found (build it with "
@@ -198,7 +110,6 @@ class FmuSession:
         missing = [name for name in inputs if name not in self.variables]
         if missing:
             raise ValueError(f"{self.path}: no input {', '.join(missing)}")
-        self.outputs = [v for v in self.description.modelVariables if v.causality == "output"]
         self.folder: str | None = None
 
     def __enter__(self) -> FmuSession:
@@ -215,76 +126,40 @@ class FmuSession:
         """Co-simulate ``motion`` with the given parameter values (by variable name).
 
         progress: show a tqdm bar on stderr (None: when stderr is a terminal); it
-        appears only once the run has taken a few seconds.  Raises :class:`FmuError`
-        when the FMU rejects a parameter or a step, ``KeyError`` for a parameter the
-        FMU does not have.
+        appears only once the run has taken a few seconds.  Raises
+        :class:`~harness.runs.fmi_slave.FmuError` when the FMU rejects a parameter or a
+        step, ``KeyError`` for a parameter the FMU does not have.
         """
-        log = FmuLog()
-        slave = self.instantiate(log)
-        failed = False
-        try:
-            samples = np.column_stack([motion.heave, motion.velocity, motion.acceleration])
-            self.start(slave, parameters, dict(zip(INPUTS, samples[0])), float(motion.time[0]))
-            inputs = self.references(INPUTS)
+        samples = sheave_samples(motion)
+        with instances() as slaves:
+            slave = self.slave()
+            slaves.append(slave)
+            slave.initialise(parameters, dict(zip(TETHER_SHIP, samples[0])), float(motion.time[0]))
             started = clock.perf_counter()
-            records = self._loop(slave, inputs, samples, motion, progress)
+            records = self._loop(slave, samples, motion, progress)
             wall_time = clock.perf_counter() - started
-            slave.terminate()
-        except FMICallException as err:
-            failed = True
-            raise FmuError(str(err), log.errors()) from None
-        finally:
-            release(slave, failed)
-        signals = dict(zip(INPUTS, samples.T))
+        signals = dict(zip(TETHER_SHIP, samples.T))
         signals.update(records)
         units = {name: self.variables[name].unit or "" for name in signals}
         return Trajectory(motion.time, signals, units, wall_time, self.path)
 
-    def instantiate(self, log: FmuLog) -> FMU2Slave:
-        """A new instance of the FMU logging to ``log`` (release it with :func:`release`)."""
+    def slave(self) -> Slave:
+        """A new instance of the FMU (to use in a :func:`~harness.runs.fmi_slave.instances`
+        block)."""
         if self.folder is None:
             raise RuntimeError("FmuSession used outside its 'with' block")
-        slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.folder,
-                          modelIdentifier=self.description.coSimulation.modelIdentifier,
-                          instanceName=self.description.modelName)
-        slave.instantiate(callbacks=log.callbacks, loggingOn=True)
-        return slave
+        return Slave(self.path, unzip_dir=self.folder, description=self.description)
 
-    def start(self, slave: FMU2Slave, parameters: Mapping[str, object],
-              inputs: Mapping[str, float], start_time: float) -> None:
-        """Initialise ``slave`` at ``start_time`` [s] with ``parameters`` and the Real
-        ``inputs`` (by name) set before leaving initialisation mode."""
-        slave.setupExperiment(startTime=start_time)
-        slave.enterInitializationMode()
-        self._set_parameters(slave, parameters)
-        slave.setReal(self.references(inputs), [float(v) for v in inputs.values()])
-        slave.exitInitializationMode()
-
-    def references(self, names) -> list[int]:
-        """Value references of the variables ``names``."""
-        return [self.variables[name].valueReference for name in names]
-
-    def _set_parameters(self, slave: FMU2Slave, parameters: Mapping[str, object]) -> None:
-        for name in parameters:
-            variable = self.variables.get(name)
-            if variable is None or variable.causality != "parameter":
-                raise KeyError(f"{self.path.name} has no parameter {name!r}")
-        set_by_name(slave, self.variables, parameters)
-
-    def _loop(self, slave: FMU2Slave, inputs: list[int], samples: np.ndarray,
-              motion: ShipMotion, progress: bool | None) -> dict[str, np.ndarray]:
-        record = OutputRecord(slave, self.outputs, len(samples))
+    def _loop(self, slave: Slave, samples: np.ndarray, motion: ShipMotion,
+              progress: bool | None) -> dict[str, np.ndarray]:
+        record = OutputRecord(slave, len(samples))
         record.read(0)
-        steps, dt, times = len(samples) - 1, motion.dt, motion.time
-        with progress_bar(steps, f"{self.path.stem} {times[-1] - times[0]:g} s", progress) as bar:
-            set_inputs, do_step, read = slave.setReal, slave.doStep, record.read
-            for k in range(steps):
-                set_inputs(inputs, samples[k].tolist())
-                do_step(times[k], dt)
-                read(k + 1)
-                if (k + 1) % PROGRESS_CHUNK == 0:
-                    bar.update(PROGRESS_CHUNK)
-            bar.update(steps % PROGRESS_CHUNK)
+        times, dt = motion.time, motion.dt
+        inputs, set_inputs, do_step, read = slave.vr(TETHER_SHIP), slave.fmu.setReal, slave.fmu.doStep, record.read
+        for k in progress_steps(len(samples) - 1, f"{self.path.stem} {times[-1] - times[0]:g} s", progress):
+            set_inputs(inputs, samples[k].tolist())
+            do_step(times[k], dt)
+            read(k + 1)
         return record.signals()
 
 

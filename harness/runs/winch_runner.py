@@ -31,7 +31,8 @@ The trajectory holds TetherCage's signals as :func:`~harness.runs.fmu_runner.sim
 records them, then the Winch's command input (with a programme) and every Winch output
 (``winch.payout`` [m, + pays out], ``winch.payout_rate`` [m/s], ``winch.power`` [W],
 ``winch.saturated``), all on the motion's grid.  A failed FMI call of either FMU raises
-:class:`~harness.runs.fmu_runner.FmuError` with both FMUs' error messages.
+:class:`~harness.runs.fmi_slave.FmuError` with both FMUs' error messages. The Winch is
+stepped by :class:`harness.runs.winch_step.WinchStepper`, as in the coupled masters.
 """
 
 from __future__ import annotations
@@ -41,17 +42,17 @@ from pathlib import Path
 from typing import Mapping
 
 import numpy as np
-from fmpy.fmi1 import FMICallException
 
+from fmu_src.interface import PAYOUT, SHEAVE, TENSION_OUT, TETHER_SHIP, WINCH_TENSION_IN
 from harness.inputs import winch_settings
 from harness.inputs.signals import ShipMotion
 from harness.inputs.winch_settings import Programme
-from harness.runs.coupling import PAYOUT, SHEAVE as SHEAVE_INPUTS, WINCH_TENSION_IN as TENSION
-from harness.runs.fmu_runner import (DEFAULT_FMU, DEFAULT_WINCH_FMU, INPUTS, PROGRESS_CHUNK,
-                                     FmuError, FmuLog, FmuSession, OutputRecord, Trajectory,
-                                     progress_bar, release, simulate)
+from harness.runs.fmi_slave import OutputRecord, instances
+from harness.runs.fmu_runner import (DEFAULT_FMU, DEFAULT_WINCH_FMU, FmuSession, Trajectory, progress_steps,
+                                     sheave_samples, simulate)
+from harness.runs.winch_step import WinchStepper
 
-WINCH_INPUTS = (*SHEAVE_INPUTS, TENSION)
+WINCH_INPUTS = (*SHEAVE, WINCH_TENSION_IN)
 """Winch.fmu's inputs fed from the ship motion (the samples TetherCage's ship.* get) and TetherCage."""
 
 
@@ -75,25 +76,14 @@ def simulate_with_winch(parameters: Mapping[str, object],
                         progress: bool | None = None) -> Trajectory:
     """Co-simulate TetherCage.fmu (``parameters``) and Winch.fmu (``winch_parameters``,
     by FMU name; ``programme``: its command against time, or None) on ``motion``, in the
-    order of the module docstring.  Raises :class:`FmuError` when either FMU rejects a
-    parameter or a step, ``KeyError`` for a parameter an FMU does not have."""
-    with FmuSession(fmu, inputs=INPUTS + PAYOUT) as tether, \
+    order of the module docstring.  Raises :class:`~harness.runs.fmi_slave.FmuError` when
+    either FMU rejects a parameter or a step, ``KeyError`` for a parameter an FMU does not
+    have."""
+    with FmuSession(fmu, inputs=TETHER_SHIP + PAYOUT) as tether, \
             FmuSession(winch_fmu, inputs=WINCH_INPUTS) as winch:
-        logs = (FmuLog(), FmuLog())
-        slaves, failed = [], False
-        try:
-            slaves.append(tether.instantiate(logs[0]))
-            slaves.append(winch.instantiate(logs[1]))
+        with instances() as slaves:
             signals, wall_time = _run(tether, winch, slaves, parameters, winch_parameters,
                                       programme, motion, progress)
-            for slave in slaves:
-                slave.terminate()
-        except FMICallException as err:
-            failed = True
-            raise FmuError(str(err), logs[0].errors() + logs[1].errors()) from None
-        finally:
-            for slave in slaves:
-                release(slave, failed)
         units = {name: (tether.variables.get(name) or winch.variables[name]).unit or ""
                  for name in signals}
         return Trajectory(motion.time, signals, units, wall_time, tether.path, winch.path)
@@ -102,47 +92,38 @@ def simulate_with_winch(parameters: Mapping[str, object],
 def _run(tether: FmuSession, winch: FmuSession, slaves: list, parameters, winch_parameters,
          programme: Programme | None, motion: ShipMotion,
          progress: bool | None) -> tuple[dict[str, np.ndarray], float]:
-    """Initialise both instances and run the loop; (signals, loop wall time [s])."""
-    tether_slave, winch_slave = slaves
+    """Initialise both instances (appended to ``slaves``) and run the loop; (signals, loop
+    wall time [s])."""
     time = motion.time
-    sheave = np.column_stack([motion.heave, motion.velocity, motion.acceleration])
-    command = () if programme is None else (programme.input,)
+    sheave = sheave_samples(motion)
     steps, dt = len(time) - 1, motion.dt
     # the command held over each step: the programme's mean over it (as the coupled masters
     # give it, so a speed programme's pay-out is its integral), its value at the end last
-    commands = (np.empty((len(time), 0)) if programme is None else
-                np.append(programme.step_means(time[0], dt, steps), programme.at(time[-1:]))[:, None])
-    tether.start(tether_slave, parameters, dict(zip(INPUTS, sheave[0])), float(time[0]))
-    tethers = OutputRecord(tether_slave, tether.outputs, len(time))
+    commands = {} if programme is None else {
+        programme.input: np.append(programme.step_means(time[0], dt, steps), programme.at(time[-1:]))}
+    tether_slave = tether.slave()
+    slaves.append(tether_slave)
+    tether_slave.initialise(parameters, dict(zip(TETHER_SHIP, sheave[0])), float(time[0]))
+    tethers = OutputRecord(tether_slave, len(time))
     tethers.read(0)
-    tension = tethers.column(TENSION)
-    start = dict(zip(SHEAVE_INPUTS, sheave[0]), **{TENSION: tension[0]})
-    if programme is not None:
-        start[programme.input] = commands[0, 0]
-    winch.start(winch_slave, winch_parameters, start, float(time[0]))
-    winches = OutputRecord(winch_slave, winch.outputs, len(time))
-    winches.read(0)
-    payout, rate = (winches.column(name) for name in PAYOUT)
-    winch_in = winch.references(WINCH_INPUTS + command)
-    tether_in = tether.references(INPUTS + PAYOUT)
+    tension = tethers.column(TENSION_OUT)
+    winch_slave = winch.slave()
+    slaves.append(winch_slave)
+    winches = WinchStepper(winch_slave, winch_parameters, commands, sheave[0], tension[0], steps, dt,
+                           float(time[0]))
+    tether_in = tether_slave.vr(TETHER_SHIP + PAYOUT)
+    set_tether, step_tether = tether_slave.fmu.setReal, tether_slave.fmu.doStep
     started = clock.perf_counter()
-    with progress_bar(steps, f"{tether.path.stem} + {winch.path.stem} "
-                             f"{time[-1] - time[0]:g} s", progress) as bar:
-        for k in range(steps):
-            ship = sheave[k].tolist()
-            winch_slave.setReal(winch_in, ship + [float(tension[k])] + commands[k].tolist())
-            tether_slave.setReal(tether_in, ship + [float(payout[k]), float(rate[k])])
-            winch_slave.doStep(time[k], dt)
-            tether_slave.doStep(time[k], dt)
-            winches.read(k + 1)
-            tethers.read(k + 1)
-            if (k + 1) % PROGRESS_CHUNK == 0:
-                bar.update(PROGRESS_CHUNK)
-        bar.update(steps % PROGRESS_CHUNK)
+    for k in progress_steps(steps, f"{tether.path.stem} + {winch.path.stem} {time[-1] - time[0]:g} s",
+                            progress):
+        ship = sheave[k].tolist()
+        payout = winches.step(k, time[k], ship, float(tension[k]), "start")
+        set_tether(tether_in, ship + [float(value) for value in payout])
+        step_tether(time[k], dt)
+        tethers.read(k + 1)
     wall_time = clock.perf_counter() - started
-    signals = dict(zip(INPUTS, sheave.T))
+    signals = dict(zip(TETHER_SHIP, sheave.T))
     signals.update(tethers.signals())
-    if programme is not None:
-        signals[programme.input] = commands[:, 0]
-    signals.update(winches.signals())
+    signals.update(commands)
+    signals.update(winches.record.signals())
     return signals, wall_time

@@ -276,12 +276,12 @@ def _pool(tasks: list[CaseTask], workers: int, started: Callable[[dict], None]
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _worker_probe(tether_fmu: str, vessel_fmu: str | None) -> list[str]:
+def _worker_probe(tether_fmu: str, vessel_fmu: str | None, winch_fmu: str | None) -> list[str]:
     """Run on each Dask worker: what it lacks to run cases (missing FMU files).  Imports
     what a case needs first (the worker can import the project), so that the first case's
     time is its own."""
     _warm_up(vessel_fmu is not None)
-    return [path for path in (tether_fmu, vessel_fmu) if path and not Path(path).is_file()]
+    return [path for path in (tether_fmu, vessel_fmu, winch_fmu) if path and not Path(path).is_file()]
 
 
 def _dask(tasks: list[CaseTask], address: str, started: Callable[[dict], None], client=None
@@ -294,7 +294,7 @@ def _dask(tasks: list[CaseTask], address: str, started: Callable[[dict], None], 
     try:
         if tasks and own:
             check_workers(client, tasks[0].tether_fmu,
-                          tasks[0].vessel_fmu if tasks[0].coupled else None)
+                          tasks[0].vessel_fmu if tasks[0].coupled else None, tasks[0].winch_fmu)
         started({"workers": len(client.nthreads())})
         tag = uuid.uuid4().hex[:8]
         by_key = {}
@@ -340,11 +340,12 @@ def connect(address: str, timeout: float = 20.0):
     return client
 
 
-def check_workers(client, tether_fmu: str, vessel_fmu: str | None) -> None:
-    """SchedulerError if a worker cannot import the project or lacks an FMU file
-    (``vessel_fmu`` None: not needed)."""
+def check_workers(client, tether_fmu: str, vessel_fmu: str | None, winch_fmu: str | None) -> None:
+    """SchedulerError, naming the worker and the file, if a worker cannot import the
+    project or lacks an FMU file (``vessel_fmu``, ``winch_fmu`` None: not needed; the
+    Winch's is needed by a sweep with cases with a ``[winch]`` section)."""
     try:
-        found = client.run(_worker_probe, tether_fmu, vessel_fmu)
+        found = client.run(_worker_probe, tether_fmu, vessel_fmu, winch_fmu)
     except Exception as err:  # noqa: BLE001 - e.g. ModuleNotFoundError on the worker
         raise SchedulerError(f"a Dask worker cannot run tethersim cases ({one_line(err)}): "
                              "start the workers from the project's environment") from None

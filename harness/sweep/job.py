@@ -197,7 +197,7 @@ def run_sweep(sweep: Sweep | str | Path, output: str | Path | None = None, *,
         client = execute.connect(executor.address)
         try:
             execute.check_workers(client, str(tether_fmu),
-                                  str(vessel_fmu) if sweep.coupled else None)
+                                  str(vessel_fmu) if sweep.coupled else None, winch_fmu and str(winch_fmu))
         except BaseException:
             client.close()
             raise
