@@ -69,3 +69,22 @@ def test_dask_workers_are_checked_for_the_winch_fmu(fmus, tmp_path):
             check_workers(client, str(fmus[0]), None, None)           # no winch: not needed
         finally:
             client.close()
+
+
+def test_a_coupled_sweep_case_runs_the_winch_fmu_it_is_given(monkeypatch):
+    """A coupled case hands its task's Winch FMU to the coupled job (it ran the default
+    build/fmu/Winch.fmu whatever the sweep was given), and none when the sweep has no
+    winch (the job's default stands)."""
+    from harness.runs import coupled_job
+    from harness.sweep import execute
+    given = []
+
+    def record(scenario, **kwargs):
+        given.append(kwargs.get("winch_fmu"))
+        raise RuntimeError("recorded")
+
+    monkeypatch.setattr(coupled_job, "run_coupled", record)
+    for winch in ("/elsewhere/Winch.fmu", None):
+        with pytest.raises(RuntimeError, match="recorded"):
+            execute._simulate(execute.CaseTask("c1", object(), True, "/t/TetherCage.fmu", "/v/Vessel.fmu", winch))
+    assert given == ["/elsewhere/Winch.fmu", None]

@@ -101,8 +101,9 @@ def _simulate(task: CaseTask) -> tuple[dict, float, float]:
     extracting, instantiating and initialising the FMUs (and freeing them)."""
     if task.coupled:
         from harness.runs.coupled_job import run_coupled
+        winch = {"winch_fmu": task.winch_fmu} if task.winch_fmu else {}
         result = run_coupled(task.scenario, write=False, vessel_fmu=task.vessel_fmu,
-                             tether_fmu=task.tether_fmu, plots=False, progress=False)
+                             tether_fmu=task.tether_fmu, plots=False, progress=False, **winch)
         run = result.run
         replay = replay_tether(run, task.scenario.tether_parameters, task.tether_fmu)
         ramp = float(task.scenario.values.get("vessel.wave.ramp", 0.0))

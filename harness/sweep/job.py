@@ -202,7 +202,7 @@ def run_sweep(sweep: Sweep | str | Path, output: str | Path | None = None, *,
             client.close()
             raise
     else:
-        for path in (tether_fmu, vessel_fmu) if sweep.coupled else (tether_fmu, winch_fmu):
+        for path in (tether_fmu, vessel_fmu if sweep.coupled else None, winch_fmu):
             if path is not None and not path.is_file():
                 raise FileNotFoundError(2, "FMU not found (build it with './build.sh fmus')",
                                         str(path))
