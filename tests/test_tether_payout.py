@@ -23,7 +23,7 @@ from models.tether.tether_analytic import (lowering_top_tension, rod_tip_mass_fr
                                            static_top_tension)
 from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
-from tether_drive import drive, velocity_pulse
+from tether_drive import drive, ramped_sine, velocity_pulse
 
 DT = 0.01
 
@@ -343,3 +343,50 @@ def test_a_non_finite_payout_input_fails_the_fmu_step_naming_it(tethercage_fmu, 
                                        tmp_path)
     assert result["failed"] and result["status"] == 3, (result, output)
     assert name in output
+
+
+def test_a_restored_state_continues_bit_for_bit_with_the_echo_window_of_its_length():
+    # 1730 m recovered at up to 1 m/s under a 3 m, 0.2 Hz heave (snaps from the first
+    # slack on): 15 s, get_state, 10 s more by step and by run, the same from the state
+    # restored in a fresh model. The snap counter's echo window is the round trip 2L/c
+    # at the deployed length the continuation starts from (uniform tether: one c), so an
+    # uninterrupted and a restored continuation merge snaps alike. ~2 s.
+    p = TetherCageParameters(elements=50)
+    motion = ramped_sine(3.0, 0.2, 25.0, DT, ramp=5.0)
+    rate = -smooth_rate(1.0, 0.0, 30.0, 5.0)(motion.time)
+    position = trapezoidal_payout(rate, DT)
+    split = 1500
+    c = np.sqrt(p.axial_stiffness / p.mass_per_length)
+
+    def window(model):
+        return model.prm[K.P_SNAP_MERGE]
+
+    def by_step(model, k0, k1):
+        rows = []
+        for k in range(k0, k1):
+            model.step(DT, motion.heave[k], motion.velocity[k], motion.acceleration[k], position[k], rate[k])
+            rows.append(model.real_outputs() + model.integer_outputs() + [model.deployed_length, window(model)])
+        return np.array(rows)
+
+    def by_run(model, k0, k1):
+        out = model.run(DT, motion.heave[k0:k1], motion.velocity[k0:k1], motion.acceleration[k0:k1])
+        return out, window(model)
+
+    for continuation in (by_step, by_run):
+        model = TetherCageModel(p)
+        by_step(model, 0, split)
+        state = model.get_state()
+        length = model.deployed_length
+        uninterrupted = continuation(model, split, motion.time.size)
+        restored = TetherCageModel(p)
+        restored.set_state(TetherCageModel.state_from_bytes(TetherCageModel.state_to_bytes(state)))
+        again = continuation(restored, split, motion.time.size)
+        if continuation is by_step:
+            assert np.array_equal(uninterrupted, again)
+            assert uninterrupted[-1, 6] >= 3                       # snap_count: snaps were counted
+            assert np.ptp(uninterrupted[:, -2]) > 5.0              # the length changed by > 5 m
+        else:
+            (out, w), (out_again, w_again) = uninterrupted, again
+            assert w == w_again == pytest.approx(2.0 * length / c, rel=1e-12)
+            assert out["snap_count"][-1] >= 3
+            assert all(np.array_equal(out[name], out_again[name]) for name in out)

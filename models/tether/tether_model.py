@@ -39,7 +39,7 @@ Interface conventions (what the FMU and the harness see):
   ``slack`` (some element slack now), ``snap_count``
   (snap events: the tether fully taut again after some element was slack; re-tensions
 within one strain-wave round trip 2L/c of the previous one are its echoes, not new
-events).
+events; L the deployed length each step or ``run`` starts from, as the state holds it).
 
 * pay-out (launch and recovery, ``tether_payout``): per step, ``payout`` (m, unstretched
   tether paid out since the start, + lengthens the deployed tether; the FMU's
@@ -314,7 +314,7 @@ class TetherCageModel:
         n = self.n_elements
         self.pay = np.zeros(K.N_PAY)
         self.pay[K.PAY_TOP] = self.layout.length[0]
-        self.prm[K.P_SNAP_MERGE] = self.payout_geometry.round_trip
+        self._set_snap_window()
         self.u = self.static_displacement.copy()
         self.v = np.zeros(n + 1)
         self.a = np.zeros(n + 1)
@@ -439,7 +439,7 @@ class TetherCageModel:
                 if not _isfinite(value):
                     raise InputError(name, f"must be finite, got {value!r}")
             warnings = tether_payout.prepare_step(self, self.payout_geometry, step_size, payout, payout_rate)
-            self.prm[K.P_SNAP_MERGE] = tether_payout.snap_merge_time(self.payout_geometry, payout)
+            self._set_snap_window()
         if heave_velocity is None:
             heave_velocity = self._derived_velocity(heave)
             self._restart_check(heave)
@@ -493,6 +493,7 @@ class TetherCageModel:
             acc = np.asarray(heave_acceleration, dtype=float)
         n_sub, dt = self._substeps(step_size)
         tether_payout.hold(self)
+        self._set_snap_window()
         record = np.empty((heave.size, K.N_RECORD))
         K.advance_series(n_sub, dt, -vel, -acc, self.u, self.v, self.a, self.force, self.tens, self.el,
                          self.fext, self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk, self.pay,
@@ -637,8 +638,14 @@ class TetherCageModel:
                 target[:] = np.asarray(state[name]).tolist()
             else:
                 np.copyto(target, state[name])
-        self.prm[K.P_SNAP_MERGE] = tether_payout.snap_merge_time(self.payout_geometry,
-                                                                 float(self.pay[_PAY_OFFSET]))
+        self._set_snap_window()
+
+    def _set_snap_window(self) -> None:
+        """The snap counter's echo window ``prm[P_SNAP_MERGE]`` (s): the strain-wave round
+        trip at the deployed length the state holds now (``pay[PAY_OFFSET]``), the length a
+        ``step`` or ``run`` starts from. One definition for ``reset``, ``set_state``, ``step``
+        and ``run``, so a restored state continues bit for bit."""
+        self.prm[K.P_SNAP_MERGE] = tether_payout.snap_merge_time(self.payout_geometry, self.pay.item(_PAY_OFFSET))
 
     @staticmethod
     def state_to_bytes(state: dict[str, np.ndarray]) -> bytes:
