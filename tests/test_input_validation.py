@@ -82,9 +82,9 @@ def test_the_quoted_step_is_enough(tmp_path):
     message = str(caught.value)
     assert message.startswith(f"{path}: line 6: run.step: 1 s")  # the file and line of the key
     bound = needed_step(message)
-    ship_motion(scenario.with_values({"run.step": bound}))          # passes
+    # passes, with the duration a whole number of steps (400 s is not one of 0.58 s)
+    motion = ship_motion(scenario.with_values({"run.step": bound, "run.duration": bound * round(400.0 / bound)}))
     # and the report then analyses it: the harmonics lie inside the spectrum
-    motion = ship_motion(scenario.with_values({"run.step": bound}))
     keep = motion.time >= 30.0
     segment = segment_duration(motion.time[-1] - 30.0)
     spectrum = analysis.welch_spectrum(motion.heave[keep], motion.dt, segment_duration=segment)
@@ -155,8 +155,8 @@ def test_a_file_value_fixed_on_the_command_line_is_fine(tmp_path):
     (["input.hs=-1"], "input.hs: must be >= 0"),
     (["input.kind=record", "input.file=x.csv", "input.gap_factor=1"], "input.gap_factor: must be > 1"),
     (["run.step=20", "run.duration=10", "run.ramp=0"], "run.step: must be at most run.duration = 10 s"),
-    (["run.duration=30.0045", "run.ramp=30.004"], "run.ramp: must end before the run's last sample at "
-                                                  "30 s"),
+    (["run.duration=30.00000001", "run.ramp=30.000000005"],   # 1e-8 s off the grid: taken as rounding
+     "run.ramp: must end before the run's last sample at 30 s"),
 ])
 def test_bad_input_values_exit_2_naming_the_key(monkeypatch, capsys, tmp_path, overrides, expected):
     argv = ["run", "--no-progress"] + [a for o in overrides for a in ("--set", o)]
@@ -429,3 +429,35 @@ def test_the_main_job_runs_and_its_summary_has_the_documented_keys(tethercage_fm
     for key in ("spectra", "transfer_function", "tension"):
         assert [k for k in summary[key] if f'"{k}"' not in documented] == [], key
     assert summary["spectral_analysis_skipped"] is None and summary["solver_newton_failures"] == 0
+
+
+# ---------------------------------------------------------------------------------------
+# run.duration a whole number of steps (harness.inputs.checks.check_whole_steps)
+# ---------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("command, overrides, expected", [
+    ("run", ["run.duration=30.0045", "run.ramp=0"],
+     "command line: run.duration: 30.0045 s is not a whole number of run.step = 0.01 s steps (3000.45 "
+     "steps; it would be rounded to 30 s): needs e.g. run.duration = 30 s or 30.01 s"),
+    ("run", ["run.step=0.03", "run.duration=100"],
+     "run.duration: 100 s is not a whole number of run.step = 0.03 s steps (3333.333333 steps; it would be "
+     "rounded to 99.99 s): needs e.g. run.duration = 99.99 s or 100.02 s"),
+    ("coupled", ["coupling.step=0.02", "run.duration=60.01"],
+     "command line: run.duration: 60.01 s is not a whole number of coupling.step = 0.02 s steps"),
+])
+def test_a_duration_off_the_step_grid_exits_2_naming_both_keys(monkeypatch, capsys, tmp_path, command,
+                                                                overrides, expected):
+    argv = [command, "--no-progress"] + [a for o in overrides for a in ("--set", o)]
+    code, err = main(monkeypatch, capsys, tmp_path, *argv)
+    one_line_error(code, err, tmp_path, expected)
+
+
+def test_a_duration_off_the_grid_by_decimal_rounding_only_passes_and_ends_the_grid():
+    # 120.3 / 0.1 = 1202.9999999999998 in floating point: on the grid (1e-9 relative), and
+    # the run's grid ends at 120.3 s; 1e-6 s more is 8e-9 relative: rejected.
+    scenario = load_scenario(None, ["run.step=0.1", "run.duration=120.3", "run.ramp=10"])
+    assert ship_motion(scenario, report=False).time[-1] == pytest.approx(120.3, abs=1e-9)
+    with pytest.raises(ScenarioError, match=r"run\.duration: 120\.300001 s is not a whole number"):
+        load_scenario(None, ["run.step=0.1", "run.duration=120.300001", "run.ramp=10"])
+    coupled = load_coupled_scenario(None, ["coupling.step=0.1", "run.duration=0.3"])  # 2.9999999999999996
+    assert coupled.values["run.duration"] == 0.3

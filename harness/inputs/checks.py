@@ -8,8 +8,10 @@ Nyquist frequency ``f_N = 1/(2h)``:
 
 At read time (:func:`check_scenario`, every TetherCage scenario):
 
-- ``h <= D``; ``R < D``; and the ramp ends before the run's last sample
-  ``h·round(D/h)`` (the grid the run uses), so the analysis window is not empty;
+- ``h <= D``; ``D`` a whole number of steps ``h`` (to ``WHOLE_STEPS_TOLERANCE``
+  relative, :func:`check_whole_steps`: the run's grid ``h·(0, 1, …, round(D/h))`` would
+  otherwise end before or after ``D``); ``R < D``; and the ramp ends before the run's
+  last sample ``h·round(D/h)``, so the analysis window is not empty;
 - the ship motion can be sampled at ``h``: a regular wave's ``1/input.period``, a
   chirp's ``input.f_start`` and ``input.f_end``, a noise band's ``input.f_high`` (above
   ``input.f_low``) and an irregular sea's peak ``1/input.tp`` below ``f_N`` (above it the
@@ -65,6 +67,27 @@ def down(value: float) -> float:
     return round(math.floor(value / scale * (1.0 + 1e-12)) * scale, 12)
 
 
+WHOLE_STEPS_TOLERANCE = 1e-9
+"""Largest relative difference |D − h·round(D/h)|/D of a run's duration ``D`` [s] from a
+whole number of steps ``h`` [s] that is taken as rounding of a decimal (0.1 + 0.2 ≠ 0.3)."""
+
+
+def check_whole_steps(scenario, step_key: str) -> None:
+    """ScenarioError naming ``run.duration`` if it is not a whole number of steps
+    ``scenario.values[step_key]`` (``run.step``, or ``coupling.step`` for a coupled
+    scenario), to ``WHOLE_STEPS_TOLERANCE``; the message gives the two nearest durations
+    that are."""
+    step, duration = scenario.values[step_key], scenario.values["run.duration"]
+    steps = duration / step
+    if abs(duration - step * round(steps)) <= WHOLE_STEPS_TOLERANCE * duration:
+        return
+    below, above = step * max(math.floor(steps), 1), step * math.ceil(steps)
+    raise scenario.error("run.duration", (
+        f"{duration:.10g} s is not a whole number of {step_key} = {step:g} s steps ({steps:.10g} steps; "
+        f"it would be rounded to {step * round(steps):.10g} s): needs e.g. run.duration = {below:.10g} s "
+        f"or {above:.10g} s"))
+
+
 def run_end(step: float, duration: float) -> float:
     """Time [s] of the last sample of a run of ``duration`` at ``step``: the run's grid
     is ``step·(0, 1, …, round(duration/step))``."""
@@ -89,6 +112,7 @@ def check_scenario(scenario: Scenario) -> None:
     if step > duration:
         raise scenario.error("run.step", f"must be at most run.duration = {duration:g} s, "
                                          f"got {step:g} s")
+    check_whole_steps(scenario, "run.step")
     if ramp >= duration:
         raise scenario.error("run.ramp", f"must be shorter than run.duration = {duration:g} s, "
                                          f"got {ramp:g} s")

@@ -63,6 +63,8 @@ from:
   band; regular: 1/``vessel.wave.period``), else the exchanged motion aliases, and above
   the 0.25 Hz top of the wave band the job's spectra show.  The coupled default case
   (Tp = 9 s: components to 0.333 Hz) allows coupling.step < 1.5 s; it runs at 50 ms.
+- then ``run.duration`` a whole number of ``coupling.step`` (to 1e-9 relative,
+  :func:`harness.inputs.checks.check_whole_steps`: the masters run round(D/H) steps).
 """
 
 from __future__ import annotations
@@ -241,7 +243,7 @@ def highest_wave_frequency(vessel: VesselParameters) -> float:
 def check_coupled(scenario: CoupledScenario) -> None:
     """The rules of the module docstring; raises ScenarioError naming the key."""
     from harness.analyses.report import WAVE_BAND
-    from harness.inputs.checks import down
+    from harness.inputs.checks import check_whole_steps, down
     values = scenario.values
     _validate(TetherCageParameters, scenario, scenario.tether_parameters, "")
     vessel = _validate(VesselParameters, scenario, scenario.vessel_parameters, VESSEL)
@@ -264,6 +266,7 @@ def check_coupled(scenario: CoupledScenario) -> None:
         raise scenario.error("coupling.step", (
             f"{step:g} s has a Nyquist frequency of {0.5 / step:.3g} Hz, but {what}: needs "
             f"coupling.step < {down(0.5 / needed):g} s"))
+    check_whole_steps(scenario, "coupling.step")
 
 
 def _build(current: Mapping[str, object], changes: Mapping[str, object], source: str,
