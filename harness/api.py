@@ -98,12 +98,20 @@ def summary(scenario: Scenario, trajectory: Trajectory, report: Report,
       Real signal (``ship.heave`` …, ``tension.top``, ``cage.heave`` …);
     - ``initial``: ``{signal: value at the first sample}``;
     - ``tension``: ``{"tension.top" | "tension.cage": {"min", "max", "initial",
-      "static"}}`` [N] — e.g. ``summary["tension"]["tension.top"]["max"]``;
+      "static", "static_final"}}`` [N] — e.g. ``summary["tension"]["tension.top"]["max"]``;
+      the static tension (W_CG + W_ROV + W·L at the top) at the deployed length L of the
+      start and of the end: the snap detector's reference follows L(t) sample by sample;
     - ``slack_time_fraction``, ``snap_count`` (whole run), ``solver_newton_failures``;
     - ``snap_events``: ``{"tension.top" | "tension.cage": [{"time_s", "peak_time_s",
       "peak_tension_n", "slack_start_s", "slack_end_s", "rise_rate_n_per_s"}, …]}``;
     - ``round_trip_time_s`` (2L/c), ``natural_frequencies_hz`` (rod with tip mass,
-      first four), ``spectral_analysis_skipped`` (null, or why);
+      first four) at the start length, ``round_trip_time_final_s`` and
+      ``natural_frequencies_final_hz`` at the end length (equal unless the winch changed
+      it), ``spectral_analysis_skipped`` (null, or why);
+    - ``spectral_detrend``: ``"constant"`` (each Welch segment's mean removed), or
+      ``"linear"`` (its least-squares line) when the deployed length drifts over the
+      analysis window (a lowering or recovery: more than 1 cm between its start and end),
+      for the cage spectra, the transfer function and the winch's wave-band rms;
     - unless skipped, ``spectra``: ``{"excitation_peak_hz", "odd_harmonics": [{"order",
       "expected_hz", "frequency_hz", "variance_fraction"}, …],
       "cage_acceleration_peaks_hz"}`` and ``transfer_function``: ``{"input", "output",

@@ -83,9 +83,9 @@ def test_report_of_a_short_run():
     scenario = load_scenario(None, ["run.duration=200", "run.ramp=20"])
     trajectory = simulate(scenario.parameters, ship_motion(scenario), progress=False)
     report = analyse(trajectory, scenario.parameters, scenario.ramp)
-    static = static_tensions(scenario.parameters)
-    assert report.initial["tension.top"] == pytest.approx(static["tension.top"], rel=1e-12)
-    assert report.initial["tension.cage"] == pytest.approx(static["tension.cage"], rel=1e-12)
+    static = static_tensions(scenario.parameters, trajectory["tether.deployed_length"][:1])
+    assert report.initial["tension.top"] == pytest.approx(static["tension.top"][0], rel=1e-12)
+    assert report.initial["tension.cage"] == pytest.approx(static["tension.cage"][0], rel=1e-12)
     # 180 s window, 45 s segments: the 0.1-0.25 Hz band at 1/45 Hz resolution
     tf = report.spectral.transfer
     assert tf.frequency.min() >= 0.1 and tf.frequency.max() <= 0.25 and len(tf.frequency) == 7

@@ -66,17 +66,19 @@ def equivalent_averages(n: int, nperseg: int, noverlap: int, window: str = "hann
 
 
 def welch_spectrum(x: np.ndarray, dt: float, *, segment_duration: float = 100.0,
-                   overlap: float = 0.5, window: str = "hann") -> Spectrum:
+                   overlap: float = 0.5, window: str = "hann", detrend: str = "constant") -> Spectrum:
     """Welch spectral density of x sampled every dt [s] (``scipy.signal.welch``).
 
     Segments of ``segment_duration`` s (resolution 1/segment_duration Hz; the default
     100 s gives 0.01 Hz, 15 bins across the 0.1-0.25 Hz wave band), ``overlap``
-    fraction, ``window``, mean removed per segment.
+    fraction, ``window``, removed per segment: its mean (``detrend = "constant"``) or its
+    least-squares line (``"linear"``: a drift, e.g. the cage heave of a lowering, would
+    leak through the window into the low bins).
     """
     x = np.asarray(x, dtype=float)
     nperseg, noverlap = _segments(len(x), dt, segment_duration, overlap)
     frequency, density = signal.welch(x, fs=1.0 / dt, window=window, nperseg=nperseg,
-                                      noverlap=noverlap)
+                                      noverlap=noverlap, detrend=detrend)
     return Spectrum(frequency, density,
                     equivalent_averages(len(x), nperseg, noverlap, window))
 
@@ -243,13 +245,14 @@ class TransferFunction:
 def transfer_function(x: np.ndarray, y: np.ndarray, dt: float, *,
                       band: tuple[float, float] | None = (0.1, 0.25),
                       segment_duration: float = 100.0, overlap: float = 0.5,
-                      window: str = "hann", confidence: float = 0.95) -> TransferFunction:
+                      window: str = "hann", confidence: float = 0.95,
+                      detrend: str = "constant") -> TransferFunction:
     """Transfer-function estimate H = C_xy/C_xx from input x to output y (the paper's
     eq. 21, e.g. x = ship heave Z_S, y = cage heave Z_C), both sampled every dt [s].
 
     Cross- and auto-spectra by Welch averaging (``scipy.signal.csd``/``welch``, same
-    segments as :func:`welch_spectrum`), coherence γ² = |C_xy|²/(C_xx C_yy), restricted
-    to ``band`` [Hz] (None: all frequencies).
+    segments and per-segment ``detrend`` as :func:`welch_spectrum`), coherence
+    γ² = |C_xy|²/(C_xx C_yy), restricted to ``band`` [Hz] (None: all frequencies).
 
     Confidence interval (Bendat & Piersol, *Random Data*, 4th ed., §9.2.4): with
     probability ``confidence`` the true H lies in the circle of radius
@@ -268,7 +271,7 @@ def transfer_function(x: np.ndarray, y: np.ndarray, dt: float, *,
     if x.shape != y.shape:
         raise ValueError(f"x and y differ in shape: {x.shape} vs {y.shape}")
     nperseg, noverlap = _segments(len(x), dt, segment_duration, overlap)
-    options = dict(fs=1.0 / dt, window=window, nperseg=nperseg, noverlap=noverlap)
+    options = dict(fs=1.0 / dt, window=window, nperseg=nperseg, noverlap=noverlap, detrend=detrend)
     frequency, pxx = signal.welch(x, **options)
     _, pyy = signal.welch(y, **options)
     _, pxy = signal.csd(x, y, **options)
@@ -335,13 +338,15 @@ def _first_true(mask: np.ndarray, start: int) -> int | None:
 
 
 def detect_snap_loads(time: np.ndarray, tension: np.ndarray, *,
-                      static_tension: float | None = None, threshold: float | None = None,
+                      static_tension: float | np.ndarray | None = None, threshold: float | None = None,
                       threshold_fraction: float = 0.01, retension_fraction: float = 0.25,
                       min_rise_rate: float | None = None,
                       peak_window: float = 2.0) -> list[SnapEvent]:
     """Snap loads in a tension record [N] sampled at times [s].
 
-    - static_tension T_s [N]: default the median of the record;
+    - static_tension T_s [N]: one value, or one per sample (a deployed length that changes
+      over the record: the levels below follow it, the rise rate's the T_s at re-tension);
+      default the median of the record;
     - slack: tension < ``threshold`` [N] (default ``threshold_fraction`` · T_s, 1 %);
     - re-tension: the tension next rises to ``retension_fraction`` · T_s (25 %); the
       slack interval runs from the first sample below the threshold to the last one
@@ -358,13 +363,15 @@ def detect_snap_loads(time: np.ndarray, tension: np.ndarray, *,
     """
     time = np.asarray(time, dtype=float)
     tension = np.asarray(tension, dtype=float)
-    static = float(np.median(tension)) if static_tension is None else static_tension
-    threshold = threshold_fraction * static if threshold is None else threshold
+    static = np.broadcast_to(float(np.median(tension)) if static_tension is None
+                             else np.asarray(static_tension, dtype=float), tension.shape)
+    threshold = (threshold_fraction * static if threshold is None
+                 else np.broadcast_to(float(threshold), tension.shape))
     retension = retension_fraction * static
-    min_rise_rate = 5.0 * static if min_rise_rate is None else min_rise_rate
-    if not 0.0 < threshold < retension:
-        raise ValueError(f"need 0 < threshold ({threshold:g} N) < re-tension level "
-                         f"({retension:g} N)")
+    bad = np.flatnonzero(~((0.0 < threshold) & (threshold < retension)))
+    if bad.size:
+        raise ValueError(f"need 0 < threshold ({threshold[bad[0]]:g} N) < re-tension level "
+                         f"({retension[bad[0]]:g} N)")
     below, above = tension < threshold, tension >= retension
     events: list[SnapEvent] = []
     start = _first_true(below, 0)
@@ -377,7 +384,7 @@ def detect_snap_loads(time: np.ndarray, tension: np.ndarray, *,
         stop = len(time) if following is None else following
         stop = min(stop, int(np.searchsorted(time, time[cross] + peak_window, "right")))
         rate = (tension[cross] - tension[end]) / (time[cross] - time[end])
-        if start > 0 and rate >= min_rise_rate:
+        if start > 0 and rate >= (5.0 * static[cross] if min_rise_rate is None else min_rise_rate):
             peak = cross + int(np.argmax(tension[cross:stop]))
             events.append(SnapEvent(float(time[start]), float(time[end]),
                                     float(time[cross]), float(rate), float(time[peak]),

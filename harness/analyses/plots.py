@@ -107,11 +107,11 @@ def transfer_function(report: Report, path: Path) -> Path:
 def snap_windows(report: Report) -> list[tuple[float, float, list[tuple[str, SnapEvent]]]]:
     """Time windows [s] around the snap events of both tensions, overlapping ones merged,
     each with its (tension name, event) pairs: from 2 s before the slack starts to
-    ECHOES_MARKED + 1 round trips (at least 3 s) after re-tension; at most
-    MAX_SNAP_PANELS, earliest first."""
+    ECHOES_MARKED + 1 round trips (the longer of the start's and the end's; at least 3 s)
+    after re-tension; at most MAX_SNAP_PANELS, earliest first."""
     events = sorted(((name, e) for name, found in report.snap_events.items() for e in found),
                     key=lambda pair: pair[1].slack_start)
-    tail = max(3.0, (ECHOES_MARKED + 1) * report.round_trip)
+    tail = max(3.0, (ECHOES_MARKED + 1) * max(report.round_trip, report.final_round_trip))
     windows: list[tuple[float, float, list[tuple[str, SnapEvent]]]] = []
     for name, event in events:
         start, end = event.slack_start - 2.0, event.retension_time + tail
@@ -127,13 +127,18 @@ def snap_events(trajectory: Trajectory, report: Report, path: Path) -> Path | No
     """Zoom on each snap event: both tensions [kN], the slack interval, the peak and the
     strain-wave arrivals at the ship and at the cage after the re-tension (the wave
     starts at the end that went slack and arrives at the other after half a round trip
-    2L/c).  None (no file) when the run has no snap event."""
+    2L/c, L the deployed length at the re-tension).  None (no file) when the run has no
+    snap event."""
     windows = snap_windows(report)
     if not windows:
         return None
     figure = Figure(figsize=(11, 3.0 * len(windows)), layout="constrained")
     panels = figure.subplots(len(windows), 1, squeeze=False)[:, 0]
-    time = trajectory.time
+    time, length = trajectory.time, trajectory["tether.deployed_length"]
+
+    def round_trip(event: SnapEvent) -> float:  # 2L/c of a uniform tether scales with L
+        return report.round_trip * float(np.interp(event.retension_time, time, length)) / float(length[0])
+
     for axes, (start, end, events) in zip(panels, windows):
         keep = (time >= start) & (time <= end)
         axes.plot(time[keep], trajectory["tension.top"][keep] / 1e3, lw=0.9,
@@ -146,14 +151,14 @@ def snap_events(trajectory: Trajectory, report: Report, path: Path) -> Path | No
             for k in range(ECHOES_MARKED):
                 for offset, colour in ((ship_offset, "tab:blue"), (1.5 - ship_offset,
                                                                    "tab:orange")):
-                    axes.axvline(event.retension_time + (k + offset) * report.round_trip,
+                    axes.axvline(event.retension_time + (k + offset) * round_trip(event),
                                  color=colour, ls=":", lw=0.8)
             axes.plot(event.peak_time, event.peak_tension / 1e3, "v", color="tab:red")
         first_name, first = events[0]
         axes.set_ylabel("tension [kN]")
         axes.set_title(f"snap ({first_name}) at {first.retension_time:.2f} s; grey: slack; "
                        f"dotted: strain-wave arrivals at the ship (blue) and at the cage "
-                       f"(orange), 2L/c = {report.round_trip:.3f} s", fontsize=9)
+                       f"(orange), 2L/c = {round_trip(first):.3f} s", fontsize=9)
         axes.grid(alpha=0.3)
     panels[0].legend(loc="upper right")
     panels[-1].set_xlabel("time [s]")

@@ -9,20 +9,34 @@ Everything here is computed with :mod:`harness.analyses.analysis` on a :class:`T
 - the final ``solver.newton_failures`` (solver substeps whose Newton iteration hit its
   limit; should be 0, else make ``solver.max_step`` smaller);
 - snap events in both tensions (:func:`harness.analyses.analysis.detect_snap_loads` with the
-  static tensions W_CG + W_ROV + W·L at the top and W_CG + W_ROV at the cage);
+  static tensions W_CG + W_ROV + W·L(t) at the top and W_CG + W_ROV at the cage as the
+  per-sample reference, L(t) the deployed length ``tether.deployed_length``);
 - Welch spectra of ship heave and cage acceleration, the excitation peak (maximum of
   the ship-heave spectrum), its odd harmonics 3f and 5f in the cage acceleration, the
   cage-acceleration spectral peaks above the wave band (observed natural frequencies)
   and the first four natural frequencies of the rod with the cage at its tip
-  (:func:`models.tether.tether_analytic.rod_tip_mass_frequencies`);
+  (:func:`models.tether.tether_analytic.rod_tip_mass_frequencies`) at the deployed
+  length of the start and of the end;
 - the transfer-function estimate ship heave → cage heave in the 0.1-0.25 Hz wave band
   with coherence and its 95 % confidence circle;
 - with a winch (harness.runs.winch_runner), :func:`winch_analysis`: payout, deployed
   length, power and saturation, and how much of the sheave's wave-band heave reaches the
   tether's top end and the cage (the compensation).
 
-The static tensions, the snap-event reference and the natural frequencies are those of
-the deployed length at the start (``tether.length``).
+The static tensions follow the deployed length L(t) sample by sample (the summary gives
+them at the start and at the end): the tether hanging still at L(t), without the drag of
+the pay-out itself (a 1 m/s recovery of 1730 m pulls about 10 % above it at the top:
+:func:`models.tether.tether_analytic.lowering_top_tension`); the natural frequencies and
+the round trip 2L/c are given at the start and at the end length (the spectrum plot marks
+the start's; the snap plots mark the echoes 2L/c apart at the length of each snap).
+
+When the deployed length drifts over the analysis window (it changes by more than
+``DRIFT`` m between the window's start and end: a lowering or a recovery), every Welch
+segment of the spectra that involve the tether (cage acceleration, the transfer function
+ship → cage heave, the winch's wave-band rms) has its least-squares line removed instead of its mean
+(``detrend = "linear"``), so the drift does not leak into the wave band; the sheave
+heave's own spectrum, which the input checks read the excitation peak from, keeps the
+mean removal (the sheave does not drift with the tether).
 
 Welch segments are 100 s (0.01 Hz resolution), or a quarter of the analysis window if
 that is shorter; below ``MIN_SEGMENT`` s (too coarse for the wave band), or without
@@ -46,6 +60,7 @@ SEGMENT = 100.0  # s, Welch segment of long runs
 MIN_SEGMENT = 20.0  # s: 0.05 Hz resolution, 3 bins across the wave band
 PEAK_SEARCH = (0.4, 5.0)  # Hz, where observed natural frequencies are sought
 TENSIONS = ("tension.top", "tension.cage")
+DRIFT = 0.01  # m: a larger change of the deployed length over the window detrends linearly
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,9 +80,11 @@ class Report:
     """Analyses of one run (see the module docstring).
 
     window [s]: start and end of the analysis window; static_tension [N] by tension
-    name; natural_frequencies [Hz] of the rod with tip mass; round_trip [s] = 2L/c;
-    spectral None when skipped (reason in ``skipped``); winch: :func:`winch_analysis`
-    of a run with a winch, else None.
+    name, one value a sample (the deployed length's); natural_frequencies [Hz] of the
+    rod with tip mass and round_trip [s] = 2L/c at the start length, final_* at the end
+    length; detrend: the Welch segments' ``"constant"`` or ``"linear"`` (module
+    docstring); spectral None when skipped (reason in ``skipped``); winch:
+    :func:`winch_analysis` of a run with a winch, else None.
     """
 
     window: tuple[float, float]
@@ -76,10 +93,13 @@ class Report:
     slack_fraction: float
     snap_count: int
     newton_failures: int
-    static_tension: dict[str, float]
+    static_tension: dict[str, np.ndarray]
     snap_events: dict[str, list[SnapEvent]]
     natural_frequencies: np.ndarray
     round_trip: float
+    final_natural_frequencies: np.ndarray
+    final_round_trip: float
+    detrend: str
     spectral: Spectral | None
     skipped: str | None
     winch: dict | None = None
@@ -93,7 +113,8 @@ class Report:
             "tension": {name: {"min": self.statistics[name]["min"],
                                "max": self.statistics[name]["max"],
                                "initial": self.initial[name],
-                               "static": self.static_tension[name]} for name in TENSIONS},
+                               "static": float(self.static_tension[name][0]),
+                               "static_final": float(self.static_tension[name][-1])} for name in TENSIONS},
             "slack_time_fraction": self.slack_fraction,
             "snap_count": self.snap_count,
             "solver_newton_failures": self.newton_failures,
@@ -101,7 +122,10 @@ class Report:
                             for name, events in self.snap_events.items()},
             "round_trip_time_s": self.round_trip,
             "natural_frequencies_hz": self.natural_frequencies.tolist(),
+            "round_trip_time_final_s": self.final_round_trip,
+            "natural_frequencies_final_hz": self.final_natural_frequencies.tolist(),
             "spectral_analysis_skipped": self.skipped,
+            "spectral_detrend": self.detrend,
         }
         if self.winch is not None:
             result["winch"] = self.winch
@@ -134,11 +158,31 @@ def _event_dict(event: SnapEvent) -> dict[str, float]:
             "slack_end_s": event.slack_end, "rise_rate_n_per_s": event.rise_rate}
 
 
-def static_tensions(parameters: dict) -> dict[str, float]:
-    """Static top and cage tension [N]: W_CG + W_ROV + W·L and W_CG + W_ROV."""
+def static_tensions(parameters: dict, deployed_length: np.ndarray) -> dict[str, np.ndarray]:
+    """Static top and cage tension [N] at each sample of the deployed length L [m]
+    (unstretched, ``tether.deployed_length``): W_CG + W_ROV + W·L and W_CG + W_ROV, the
+    tether hanging still at that length."""
+    length = np.asarray(deployed_length, dtype=float)
     bottom = parameters["cage.weight"] + parameters["rov.weight"]
-    return {"tension.top": bottom + parameters["tether.weight_per_length"]
-            * parameters["tether.length"], "tension.cage": bottom}
+    return {"tension.top": bottom + parameters["tether.weight_per_length"] * length,
+            "tension.cage": np.full(length.shape, float(bottom))}
+
+
+def rod_modes(parameters: dict, length: float) -> tuple[np.ndarray, float]:
+    """(first four natural frequencies [Hz] of the rod with the cage at its tip, strain-wave
+    round trip 2L/c [s]) at the deployed length ``length`` [m]."""
+    stiffness, mass = parameters["tether.axial_stiffness"], parameters["tether.mass_per_length"]
+    tip_mass = parameters["cage.mass"] + parameters["rov.mass"]
+    return (rod_tip_mass_frequencies(length, mass, stiffness, tip_mass),
+            2.0 * length / math.sqrt(stiffness / mass))
+
+
+def spectral_detrend(trajectory: Trajectory, start: float) -> str:
+    """The Welch segments' detrending of a run's tether signals from ``start`` [s]:
+    ``"linear"`` if the deployed length changes by more than ``DRIFT`` between ``start``
+    and the end, else ``"constant"`` (module docstring)."""
+    length = trajectory["tether.deployed_length"][trajectory.time >= start]
+    return "linear" if abs(float(length[-1] - length[0])) > DRIFT else "constant"
 
 
 def segment_duration(window: float) -> float:
@@ -146,26 +190,27 @@ def segment_duration(window: float) -> float:
     return min(SEGMENT, window / 4.0)
 
 
-def spectral_analysis(trajectory: Trajectory, start: float, segment: float) -> Spectral:
-    """Spectra, harmonics, peaks and the wave-band TFE of the samples from ``start``."""
+def spectral_analysis(trajectory: Trajectory, start: float, segment: float, detrend: str) -> Spectral:
+    """Spectra, harmonics, peaks and the wave-band TFE of the samples from ``start``, the
+    tether's signals' Welch segments detrended by ``detrend`` (module docstring)."""
     keep = trajectory.time >= start
     dt = float(trajectory.time[1] - trajectory.time[0])
     heave = trajectory["ship.heave"][keep]
     ship = analysis.welch_spectrum(heave, dt, segment_duration=segment)
     cage = analysis.welch_spectrum(trajectory["cage.heave_acceleration"][keep], dt,
-                                   segment_duration=segment)
+                                   segment_duration=segment, detrend=detrend)
     peak = float(ship.frequency[np.argmax(ship.density)])
     transfer = analysis.transfer_function(heave, trajectory["cage.heave"][keep], dt,
-                                          band=WAVE_BAND, segment_duration=segment)
+                                          band=WAVE_BAND, segment_duration=segment, detrend=detrend)
     return Spectral(ship, cage, peak, analysis.odd_harmonics(cage, peak),
                     analysis.spectral_peaks(cage, f_min=PEAK_SEARCH[0], f_max=PEAK_SEARCH[1]),
                     transfer)
 
 
-def band_rms(values: np.ndarray, dt: float, segment: float) -> float:
+def band_rms(values: np.ndarray, dt: float, segment: float, detrend: str) -> float:
     """rms [unit of ``values``] of the 0.1-0.25 Hz wave band: the square root of the Welch
-    spectrum (``segment`` s segments) integrated over the band."""
-    spectrum = analysis.welch_spectrum(values, dt, segment_duration=segment)
+    spectrum (``segment`` s segments, each ``detrend``-ed) integrated over the band."""
+    spectrum = analysis.welch_spectrum(values, dt, segment_duration=segment, detrend=detrend)
     band = (spectrum.frequency >= WAVE_BAND[0]) & (spectrum.frequency <= WAVE_BAND[1])
     resolution = float(spectrum.frequency[1] - spectrum.frequency[0])
     return float(np.sqrt(np.sum(spectrum.density[band]) * resolution))
@@ -183,6 +228,7 @@ def winch_analysis(trajectory: Trajectory, start: float, segment: float | None) 
     ``wave_band_rms_m``: {"sheave", "tether_top", "cage"} wave-band rms (:func:`band_rms`,
     from ``start``) of the sheave heave, of the tether's top end in the earth frame
     (sheave heave − payout: the point the compensation holds still) and of the cage heave,
+    detrended linearly when the deployed length drifts (:func:`spectral_detrend`),
     None when the spectra are skipped (``segment`` None); ``compensation_ratio``:
     {"tether_top", "cage"}, those rms over the sheave's (1: no compensation).
     """
@@ -206,9 +252,10 @@ def winch_analysis(trajectory: Trajectory, start: float, segment: float | None) 
         keep = time >= start
         dt = float(time[1] - time[0])
         sheave = signals["ship.heave"][keep]
-        rms = {"sheave": band_rms(sheave, dt, segment),
-               "tether_top": band_rms(sheave - signals["winch.payout"][keep], dt, segment),
-               "cage": band_rms(signals["cage.heave"][keep], dt, segment)}
+        detrend = spectral_detrend(trajectory, start)
+        rms = {"sheave": band_rms(sheave, dt, segment, detrend),
+               "tether_top": band_rms(sheave - signals["winch.payout"][keep], dt, segment, detrend),
+               "cage": band_rms(signals["cage.heave"][keep], dt, segment, detrend)}
         result["wave_band_rms_m"] = rms
         result["compensation_ratio"] = {name: rms[name] / rms["sheave"]
                                         for name in ("tether_top", "cage")}
@@ -228,13 +275,12 @@ def analyse(trajectory: Trajectory, parameters: dict, ramp: float) -> Report:
                                 "max": float(part.max()), "mean": float(part.mean()),
                                 "std": float(part.std())}
             initial[name] = float(values[0])
-    static = static_tensions(parameters)
+    deployed = trajectory["tether.deployed_length"]
+    static = static_tensions(parameters, deployed)
     events = {name: analysis.detect_snap_loads(time, trajectory[name],
                                                static_tension=static[name])
               for name in TENSIONS}
-    length, stiffness = parameters["tether.length"], parameters["tether.axial_stiffness"]
-    mass = parameters["tether.mass_per_length"]
-    tip_mass = parameters["cage.mass"] + parameters["rov.mass"]
+    detrend = spectral_detrend(trajectory, window[0])
     segment = segment_duration(window[1] - window[0])
     skipped = None
     if segment < MIN_SEGMENT:
@@ -246,9 +292,8 @@ def analyse(trajectory: Trajectory, parameters: dict, ramp: float) -> Report:
                   float(np.mean(trajectory["tether.slack"])),
                   int(trajectory["snap.count"][-1]),
                   int(trajectory["solver.newton_failures"][-1]), static, events,
-                  rod_tip_mass_frequencies(length, mass, stiffness, tip_mass),
-                  2.0 * length / math.sqrt(stiffness / mass),
-                  None if skipped else spectral_analysis(trajectory, window[0], segment),
+                  *rod_modes(parameters, float(deployed[0])), *rod_modes(parameters, float(deployed[-1])),
+                  detrend, None if skipped else spectral_analysis(trajectory, window[0], segment, detrend),
                   skipped,
                   winch_analysis(trajectory, window[0], None if skipped else segment)
                   if trajectory.winch_fmu is not None else None)
