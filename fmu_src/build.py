@@ -61,9 +61,9 @@ FMUS = {
                            "__init__", "tether_analytic", "tether_params", "tether_layout", "cage_wake", "tether_kernel",
                            "tether_payout", "tether_model")]),
     "Winch": dict(script="fmu_src/Winch.py",
-                  modules=["models/__init__.py", "models/errors.py", "models/parameter_fields.py"]
-                  + [f"models/winch/{m}.py" for m in ("__init__", "winch_params", "winch_model")],
-                  packages=("numpy",)),
+                  modules=["models/__init__.py", "models/jit.py", "models/errors.py", "models/parameter_fields.py"]
+                  + [f"models/winch/{m}.py" for m in ("__init__", "winch_params", "winch_kernel", "winch_model")],
+                  packages=("numpy", "numba")),
     "Vessel": dict(script="fmu_src/Vessel.py",
                    modules=["models/__init__.py", "models/errors.py", "models/jit.py", "models/parameter_fields.py"]
                    + [f"models/vessel/{m}.py" for m in (

@@ -82,10 +82,10 @@ def winch_fmu() -> Path:
 
 
 @pytest.fixture(scope="session")
-def clean_venv(tmp_path_factory, tethercage_fmu, vessel_fmu) -> Path:
+def clean_venv(tmp_path_factory, tethercage_fmu, vessel_fmu, winch_fmu) -> Path:
     """The python of a venv with fmpy, libcosimpy and the FMUs' requirements only
     (tests/clean_venv.py)."""
     from importlib import metadata
     from clean_venv import make_clean_venv
-    return make_clean_venv(tmp_path_factory.mktemp("clean_venv") / "venv", [tethercage_fmu, vessel_fmu],
+    return make_clean_venv(tmp_path_factory.mktemp("clean_venv") / "venv", [tethercage_fmu, vessel_fmu, winch_fmu],
                            [f"libcosimpy=={metadata.version('libcosimpy')}"])

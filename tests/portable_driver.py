@@ -63,11 +63,13 @@ def bundle_modules() -> list[str]:
 
 def scenario_alone(spec):
     """Every FMU of ``spec["fmus"]`` instantiated in that order and alive together, each
-    stepped ``spec["duration"]`` [s] at its default step (inputs at their start values),
+    given the values of ``spec["start"]`` (a dict per FMU, optional) in initialisation mode,
+    stepped ``spec["duration"]`` [s] at its default step (inputs held at those values),
     then all freed: the final Real outputs of each, in order."""
     made = [Instance(fmu, f"instance{i}") for i, fmu in enumerate(spec["fmus"])]
     finals = []
-    for inst in made:
+    for inst, values in zip(made, spec.get("start", [{}] * len(made))):
+        inst.set(values)
         inst.fmu.exitInitializationMode()
         dt = float(inst.md.defaultExperiment.stepSize)
         outputs = [v.name for v in inst.md.modelVariables if v.causality == "output" and v.type == "Real"]

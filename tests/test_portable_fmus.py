@@ -47,14 +47,14 @@ def clean(clean_venv, tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def fmus(tethercage_fmu, vessel_fmu):
+def fmus(tethercage_fmu, vessel_fmu, winch_fmu):
     write_osp_files(FMU_DIR)
-    return {"tether": str(tethercage_fmu), "vessel": str(vessel_fmu)}
+    return {"tether": str(tethercage_fmu), "vessel": str(vessel_fmu), "winch": str(winch_fmu)}
 
 
-@pytest.mark.parametrize("name", ["TetherCage", "Vessel"])
+@pytest.mark.parametrize("name", ["TetherCage", "Vessel", "Winch"])
 def test_the_bundle_has_names_of_its_own_and_lists_every_file(name, fmus):
-    fmu = fmus["tether" if name == "TetherCage" else "vessel"]
+    fmu = fmus[{"TetherCage": "tether", "Vessel": "vessel", "Winch": "winch"}[name]]
     with zipfile.ZipFile(fmu) as z:
         files = {n[len("resources/"):] for n in z.namelist() if n.startswith("resources/") and not n.endswith("/")}
         manifest = set(z.read(f"resources/{MANIFEST}").decode().split())
@@ -73,6 +73,13 @@ def test_each_fmu_alone_in_a_clean_venv(clean, fmus, tmp_path_factory):
     assert result["finals"][0]["tension.top"] == pytest.approx(STATIC_TENSION, rel=1e-9)
     result, _, _ = run_portable("alone", {"fmus": [fmus["vessel"]], "duration": 2.0}, tmp_path_factory, python, env)
     assert abs(result["finals"][0]["aframe.heave"]) < 1e-9       # calm water, at rest
+    # the Winch's compiled substeps: 0.5 m/s commanded, reached at the 1 m/s² limit after
+    # 0.5 s, so 2 s pay out 0.5·2 − 0.5²/2 = 0.875 m (exact: the ramp is linear in each substep)
+    start = [{"winch.mode": 1, "winch.speed_command": 0.5}]
+    result, _, _ = run_portable("alone", {"fmus": [fmus["winch"]], "duration": 2.0, "start": start},
+                                tmp_path_factory, python, env)
+    assert result["finals"][0]["winch.payout"] == pytest.approx(0.875, abs=1e-12)
+    assert result["finals"][0]["winch.payout_rate"] == pytest.approx(0.5, abs=1e-12)
 
 
 @pytest.fixture(scope="module")

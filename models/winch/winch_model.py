@@ -75,7 +75,9 @@ speed, with the feedback term implicit (the substep's end speed solved for in cl
 and the payout reference by the same rule on its speed (so a held speed command that
 jumps leaves no position error of half a substep for the feedback to act on); the offset's
 recovery exactly (``W`` times ``exp(-h/T_w)`` each substep ``h``, its speed fed forward
-at the substep's end value).
+at the substep's end value). The substep loop is compiled (numba):
+:mod:`models.winch.winch_kernel`; this class keeps the parameters, the checks, the state
+and the interface.
 """
 from __future__ import annotations
 
@@ -84,76 +86,83 @@ import math
 import numpy as np
 
 from models.errors import InputError
-from models.winch.winch_params import HOLD, SETPOINT_AHC, SPEED_AHC, WinchParameters
+from models.winch import winch_kernel as kernel
+from models.winch.winch_kernel import (S_ENERGY, S_H0, S_HD, S_HDD, S_OFFSET, S_PAYOUT, S_POWER, S_REF, S_SATURATED,
+                                       S_SPEED, SATURATION_TOLERANCE, STATE_SIZE)
+from models.winch.winch_params import WinchParameters
 
-MAX_SUBSTEP = 1.0e-3
-"""Longest internal substep [s]."""
-SATURATION_TOLERANCE = 1.0e-3
-"""Speed shortfall at a step's end that sets ``winch.saturated``, as a fraction of
-``winch.max_speed`` [-] (module docstring)."""
-POWER_BISECTIONS = 40
-"""Bisections of the power limit (2^-40 of the acceleration window)."""
+__all__ = ["INPUT_NAMES", "SATURATION_TOLERANCE", "STATE_SIZE", "WinchModel"]
 
-# the state vector
-(_H, _HD, _HDD, _REF, _REF_SPEED, _PAYOUT, _SPEED, _DEMAND, _POWER, _ENERGY, _SATURATED, _H0,
- _OFFSET) = range(13)
-STATE_SIZE = 13
-_LOOP_STATE = [_H, _HD, _HDD, _REF, _REF_SPEED, _PAYOUT, _SPEED, _DEMAND, _OFFSET]
-"""The state the substep loop of :meth:`WinchModel.step` carries, in its unpacking order."""
 INPUT_NAMES = ("winch.speed_command", "winch.length_setpoint", "aframe.heave", "aframe.heave_velocity",
                "aframe.heave_acceleration", "tension.top")
 """The inputs of :meth:`WinchModel.step`, in its argument order."""
 
 
+def kernel_parameters(params: WinchParameters) -> np.ndarray:
+    """The kernel's parameter array ``prm`` (:mod:`models.winch.winch_kernel`, indices
+    ``P_*``) of validated ``params``."""
+    prm = np.empty(kernel.N_PRM)
+    prm[[kernel.P_MODE, kernel.P_MAX_SPEED, kernel.P_MAX_ACCELERATION, kernel.P_MAX_POWER, kernel.P_LINE_MASS,
+         kernel.P_EFFICIENCY, kernel.P_SETPOINT_GAIN, kernel.P_SETPOINT_SPEED, kernel.P_GAIN, kernel.P_TIME_CONSTANT,
+         kernel.P_VELOCITY_FF, kernel.P_ACCELERATION_FF, kernel.P_RECOVERY_TIME]] = (
+        params.mode, params.max_speed, params.max_acceleration, params.max_power,
+        params.drum_inertia / params.drum_radius ** 2, params.efficiency, params.setpoint_gain, params.setpoint_speed,
+        params.gain, params.time_constant, params.velocity_feedforward, params.acceleration_feedforward,
+        params.windup_recovery_time)
+    return prm
+
+
 class WinchModel:
-    """The winch and its AHC controller (see the module docstring)."""
+    """The winch and its AHC controller (see the module docstring). ``params`` are read
+    once, at construction (a model of other parameters is a new instance)."""
 
     def __init__(self, params: WinchParameters | None = None):
         self.params = params or WinchParameters()
         self.params.validate()
+        self._prm = kernel_parameters(self.params)
         self.state = np.zeros(STATE_SIZE)
 
     # -------------------------------------------------------------- outputs
     @property
     def payout(self) -> float:
         """Tether paid out since the reset [m] (+ = more deployed)."""
-        return float(self.state[_PAYOUT])
+        return float(self.state[S_PAYOUT])
 
     @property
     def payout_rate(self) -> float:
         """Rope speed dp/dt [m/s] (+ paying out)."""
-        return float(self.state[_SPEED])
+        return float(self.state[S_SPEED])
 
     @property
     def power(self) -> float:
         """Mean electrical power of the last step [W] (+ drawn, - regenerated)."""
-        return float(self.state[_POWER])
+        return float(self.state[S_POWER])
 
     @property
     def energy(self) -> float:
         """Net electrical energy drawn since the reset [J]."""
-        return float(self.state[_ENERGY])
+        return float(self.state[S_ENERGY])
 
     @property
     def saturated(self) -> bool:
         """The drive could not deliver the demand over the last step: at its end a speed,
         acceleration or power limit held the speed more than SATURATION_TOLERANCE *
         winch.max_speed off the unlimited demand (module docstring)."""
-        return bool(self.state[_SATURATED])
+        return bool(self.state[S_SATURATED])
 
     @property
     def reference(self) -> float:
         """The payout reference P_r [m]."""
-        return float(self.state[_REF])
+        return float(self.state[S_REF])
 
     @property
     def windup_offset(self) -> float:
         """Mode 2: the anti-windup offset W = P_o - P_r [m] (0 in the other modes)."""
-        return float(self.state[_OFFSET])
+        return float(self.state[S_OFFSET])
 
     def real_outputs(self) -> list[float]:
         """winch.payout, winch.payout_rate, winch.power, winch.energy."""
-        return self.state[[_PAYOUT, _SPEED, _POWER, _ENERGY]].tolist()
+        return self.state[[S_PAYOUT, S_SPEED, S_POWER, S_ENERGY]].tolist()
 
     # ---------------------------------------------------------------- state
     def reset(self, heave: float = 0.0, heave_velocity: float = 0.0, heave_acceleration: float = 0.0) -> None:
@@ -161,7 +170,7 @@ class WinchModel:
         settled on the given sheave motion (m, m/s, m/s², up)."""
         self._check_inputs(0.0, 0.0, heave, heave_velocity, heave_acceleration, 0.0)
         self.state = np.zeros(STATE_SIZE)
-        self.state[[_HD, _HDD, _H0]] = heave_velocity, heave_acceleration, heave
+        self.state[[S_HD, S_HDD, S_H0]] = heave_velocity, heave_acceleration, heave
 
     def get_state(self) -> dict[str, np.ndarray]:
         return {"winch": self.state.copy()}
@@ -186,88 +195,5 @@ class WinchModel:
         self._check_inputs(speed_command, length_setpoint, heave, heave_velocity, heave_acceleration, tension)
         if not dt > 0.0:
             raise InputError("step_size", f"must be > 0, got {dt!r}")
-        p = self.params
-        s = self.state
-        count = max(1, math.ceil(dt / MAX_SUBSTEP - 1e-9))
-        h = dt / count
-        mode = p.mode
-        decay = math.exp(-h / p.time_constant) if p.time_constant > 0.0 else 0.0
-        ref_decay = 1.0 - math.exp(-p.setpoint_gain * h)
-        recovery = math.exp(-h / p.windup_recovery_time)
-        line_mass = p.drum_inertia / p.drum_radius ** 2
-        ahc = mode >= SPEED_AHC
-        hm, hdm, hddm, ref, ref_v, payout, v, last, offset = s[_LOOP_STATE].tolist()
-        heave_rel = heave - float(s[_H0])
-        energy = 0.0
-        for _ in range(count):
-            hm = heave_rel + (hm - heave_rel) * decay
-            hdm = heave_velocity + (hdm - heave_velocity) * decay
-            hddm = heave_acceleration + (hddm - heave_acceleration) * decay
-            if mode == HOLD:
-                continue
-            if mode == SETPOINT_AHC:
-                move = (length_setpoint - ref) * ref_decay
-                ref_speed = max(-p.setpoint_speed, min(p.setpoint_speed, move / h))
-            elif ahc:
-                ref_speed = max(-p.max_speed, min(p.max_speed, speed_command))
-            else:
-                ref_speed = speed_command
-            ref += 0.5 * h * (ref_v + ref_speed)
-            ref_v = ref_speed
-            if ahc:
-                recovered = offset - offset * recovery      # mode 2's offset (0 in mode 3)
-                offset -= recovered
-                ref += recovered
-                demand = (ref_speed + offset / p.windup_recovery_time + p.velocity_feedforward * hdm
-                          + p.acceleration_feedforward * p.time_constant * hddm
-                          + p.gain * (ref + hm - payout - 0.5 * h * last)) / (1.0 + 0.5 * p.gain * h)
-            else:
-                demand = ref_speed
-            new_v = self._limited_speed(demand, v, h, tension, line_mass)
-            if ahc:     # anti-windup (no-op while the drive delivers: then last == v, demand == new_v)
-                lost = 0.5 * h * (last + demand - v - new_v)
-                ref -= lost
-                if mode == SPEED_AHC and (demand != new_v or last != v):
-                    offset += lost
-            energy += h * self._electric_power(0.5 * (v + new_v), (new_v - v) / h, tension, line_mass)
-            payout += 0.5 * h * (v + new_v)
-            v, last = new_v, demand
-        s[_LOOP_STATE] = hm, hdm, hddm, ref, ref_v, payout, v, last, offset
-        s[_POWER] = energy / dt
-        s[_ENERGY] += energy
-        s[_SATURATED] = abs(last - v) > SATURATION_TOLERANCE * p.max_speed
-
-    def _electric_power(self, speed: float, acceleration: float, tension: float, line_mass: float) -> float:
-        """P_e [W] at rope ``speed`` [m/s] and ``acceleration`` [m/s²] against the line
-        pull ``tension`` [N] (module docstring)."""
-        shaft = speed * (line_mass * acceleration - tension)
-        return shaft / self.params.efficiency if shaft >= 0.0 else shaft * self.params.efficiency
-
-    def _limited_speed(self, demand: float, v: float, h: float, tension: float, line_mass: float) -> float:
-        """The substep's end speed: ``demand`` through the speed, acceleration and power
-        limits, in that order (module docstring). Power: if the speed so limited needs
-        more than ``winch.max_power``, the speed nearest it on the segment towards the
-        zero-power speed (within the speed and acceleration window) that needs no more;
-        the zero-power speeds are the freewheeling one (the line pull alone accelerates
-        the drum: ``v + h*T/m_J``) and the one that reverses the mean speed (``-v``)."""
-        p = self.params
-        low = max(-p.max_speed, v - p.max_acceleration * h)
-        high = min(p.max_speed, v + p.max_acceleration * h)
-        target = min(high, max(low, demand))
-
-        def power(speed: float) -> float:
-            return abs(self._electric_power(0.5 * (v + speed), (speed - v) / h, tension, line_mass))
-
-        if power(target) <= p.max_power:
-            return target
-        free = v + h * tension / line_mass if line_mass > 0.0 else -v
-        safe = min((min(high, max(low, speed)) for speed in (free, -v)), key=power)
-        if power(safe) > p.max_power:
-            return safe
-        for _ in range(POWER_BISECTIONS):
-            middle = 0.5 * (safe + target)
-            if power(middle) > p.max_power:
-                target = middle
-            else:
-                safe = middle
-        return safe
+        kernel.advance(self._prm, self.state, float(dt), float(speed_command), float(length_setpoint), float(heave),
+                       float(heave_velocity), float(heave_acceleration), float(tension))
