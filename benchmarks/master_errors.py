@@ -32,7 +32,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 from conftest import WAVES  # noqa: E402
-from models.monolithic_reference import LINEAR, NO_WAKE, MonolithicReference  # noqa: E402
+from harness.runs.reference import monolithic_reference  # noqa: E402
+from models.monolithic_reference import LINEAR, NO_WAKE  # noqa: E402
 
 DRIVER = ROOT / "tests" / "coupling_driver.py"
 MASTERS = ("jacobi", "gauss_seidel:end", "gauss_seidel:path", "iterative")
@@ -86,7 +87,7 @@ def main() -> int:
     tether_values = {} if args.tether_max_step is None else {"solver.max_step": args.tether_max_step}
     vessel, tether = args.fmu_dir / "Vessel.fmu", args.fmu_dir / "TetherCage.fmu"
     started = time.perf_counter()
-    reference = MonolithicReference.from_vessel_fmu(vessel, WAVES).run(args.duration, SAMPLE)
+    reference = monolithic_reference(vessel, WAVES).run(args.duration, SAMPLE)
     wall = time.perf_counter() - started
     dynamic = reference.tension - reference.static_tension
     print(f"monolithic reference: {args.duration:g} s in {wall:.1f} s ({reference.evaluations} right-hand sides); "

@@ -40,6 +40,7 @@ from models.vessel.hull_build import DEFAULT_SHIP, database, parameter_defaults 
 from models.vessel.rao import frequency_domain_rao  # noqa: E402
 from models.vessel.vessel_model import LinearHydrodynamics  # noqa: E402
 from models.vessel.vessel_params import VesselParameters  # noqa: E402
+from models.vessel.waves import height_from_steepness  # noqa: E402
 
 CACHE = ROOT / "build" / "cache"
 PERIODS = (4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)
@@ -88,7 +89,7 @@ def table(name: str) -> None:
             beta = math.radians(heading)
             fd = frequency_domain_rao(linear, w, beta)[0, dof]
             fit = frequency_domain_rao(linear, w, beta, fitted=True)[0, dof]
-            height = db.g * period ** 2 / (2 * math.pi) / STEEPNESS
+            height = height_from_steepness(period, STEEPNESS, db.g)
             lin, nl = (regular_wave_response(db, params, period, height, heading, nonlinear).first[dof]
                        for nonlinear in (False, True))
             rel = [abs(a - b) / abs(b) for a, b in ((lin, fd), (nl, fd), (nl, lin), (fit, fd))]

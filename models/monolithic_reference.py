@@ -49,23 +49,19 @@ sheave's motion; tridiagonal in the tether) takes about 60 right-hand sides of ~
 """
 from __future__ import annotations
 
-import tempfile
-import zipfile
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.sparse import lil_matrix
 
 from models.errors import ParameterError
-from models.parameter_fields import with_structured_names
 from models.tether import tether_kernel as K
 from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
 from models.vessel.hydrodb import HydroDatabase
 from models.vessel.vessel_model import VesselModel
-from models.vessel.vessel_params import DATABASE_FILE, VesselParameters, hull_defaults, hull_members
+from models.vessel.vessel_params import VesselParameters
 
 RTOL, ATOL = 1e-6, 1e-8
 """Default relative and absolute tolerances of the integrator (atol in the states' SI
@@ -75,16 +71,6 @@ LINEAR = {"hydro.nonlinear": False}
 NO_WAKE = {"wake.enabled": False}
 """The vessel's and the tether's values by structured name that bring a run into the
 reference's scope (module doc); co-simulations compared with it are given the same."""
-
-
-def vessel_from_fmu(fmu: str | Path, values: dict | None = None):
-    """(database, VesselParameters, Morison members) of a Vessel FMU's resources (its
-    hydrodynamic database and hull defaults), with ``values`` set by structured name."""
-    with tempfile.TemporaryDirectory() as folder, zipfile.ZipFile(fmu) as z:
-        z.extractall(folder)
-        resources = Path(folder) / "resources"
-        return (HydroDatabase.load(resources / DATABASE_FILE),
-                with_structured_names(hull_defaults(resources), values), hull_members(resources))
 
 
 @dataclass
@@ -154,16 +140,6 @@ class MonolithicReference:
         self._tangents = np.zeros((4, self._n + 1))
         self._static_cage = float(tether.static_displacement[-1])
         self.evaluations = 0
-
-    @classmethod
-    def from_vessel_fmu(cls, fmu: str | Path, vessel_values: dict | None = None,
-                        tether_values: dict | None = None) -> "MonolithicReference":
-        """The reference of a coupled run of the Vessel FMU ``fmu`` (its own database, hull
-        defaults and members) with TetherCage's defaults, the values by structured name
-        given to each (plus :data:`LINEAR` and :data:`NO_WAKE`)."""
-        db, params, members = vessel_from_fmu(fmu, {**(vessel_values or {}), **LINEAR})
-        tether = with_structured_names(TetherCageParameters(), {**(tether_values or {}), **NO_WAKE})
-        return cls(db, params, tether, members)
 
     @property
     def initial_state(self) -> np.ndarray:

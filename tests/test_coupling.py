@@ -13,9 +13,10 @@ import pytest
 from fmpy import read_model_description
 
 from conftest import FMU_DIR, STATIC_TENSION, WAVES, built_fmu, run_for_arrays, run_in_fresh_host
-from fmu_src.osp_files import CONNECTIONS, INSTANCES, MD_NS, PORTS, SS_NS, system_structure, write_osp_files
+from fmu_src.osp_files import INSTANCES, MD_NS, PORTS, SS_NS, system_structure, write_osp_files
 from harness.runs import coupling
-from models.monolithic_reference import LINEAR, NO_WAKE, MonolithicReference
+from harness.runs.reference import monolithic_reference
+from models.monolithic_reference import LINEAR, NO_WAKE
 from test_coupling_reference import rel_rms_difference, rms_dynamic
 
 DRIVER = Path(__file__).with_name("coupling_driver.py")
@@ -189,7 +190,7 @@ def test_fmpy_simulate_ssp_runs_the_ssp_without_its_parameter_bindings_or_a_cons
       10 s bounding the default ship's heave and pitch periods (≈ 5 s); the hull's
       non-linear hydrostatics differ from the linear ones by < 0.1 % for 8 cm of sinkage
       (Wigley sections are vertical at the waterline)."""
-    from models.monolithic_reference import vessel_from_fmu
+    from harness.runs.reference import vessel_from_fmu
     from models.vessel.vessel_model import LinearHydrodynamics
     spec = {"ssp": str(FMU_DIR / "TetherVessel.ssp"), "duration": SSP_DURATION, "dt": DT,
             "acceleration_input": [False, True]}
@@ -332,7 +333,7 @@ def light_linear_runs(fmus, light_vessel, tmp_path_factory):
 def light_reference(light_vessel):
     """The monolithic reference (models.monolithic_reference) of the light vessel case,
     from the workboat FMU's own resources, sampled every 50 ms."""
-    return MonolithicReference.from_vessel_fmu(light_vessel, LIGHT_WAVES).run(LIGHT_DURATION, LIGHT_DT)
+    return monolithic_reference(light_vessel, LIGHT_WAVES).run(LIGHT_DURATION, LIGHT_DT)
 
 
 def test_light_vessel_masters_at_50_ms_against_the_monolithic_reference(light_linear_runs, light_reference):

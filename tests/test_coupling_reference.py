@@ -15,7 +15,8 @@ import pytest
 from conftest import built_fmu, run_in_fresh_host
 from harness import run as run_tethercage
 from harness.inputs.coupled_scenario import load_coupled_scenario
-from models.monolithic_reference import LINEAR, NO_WAKE, MonolithicReference, vessel_from_fmu
+from harness.runs.reference import monolithic_reference, vessel_from_fmu
+from models.monolithic_reference import LINEAR, NO_WAKE
 from models.parameter_fields import with_structured_names
 from models.vessel.hydrostatics import hydrostatics
 from models.vessel.vessel_model import VesselModel
@@ -53,7 +54,7 @@ def default_case(tmp_path_factory):
     vessel_fmu = built_fmu("Vessel")
     summary, runs = masters_run(vessel_fmu, {**SEA, **LINEAR}, tmp_path_factory, "default_case",
                                 tether_values=NO_WAKE)
-    reference = MonolithicReference.from_vessel_fmu(vessel_fmu, SEA)
+    reference = monolithic_reference(vessel_fmu, SEA)
     assert not reference.vessel.morison                   # the default ship has no members
     return summary, runs, reference.run(DURATION, DT), vessel_from_fmu(vessel_fmu, SEA)[:2]
 

@@ -12,7 +12,8 @@ import pytest
 from benchmarks.master_errors import MASTERS, error_table
 from conftest import STATIC_TENSION, WAVES, built_fmu
 from models.errors import ParameterError
-from models.monolithic_reference import LINEAR, MonolithicReference, vessel_from_fmu
+from harness.runs.reference import monolithic_reference, vessel_from_fmu
+from models.monolithic_reference import LINEAR, MonolithicReference
 from models.parameter_fields import with_structured_names
 from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
@@ -24,7 +25,7 @@ def vessel_fmu_path():
 
 
 def reference(fmu, vessel_values: dict, tether_values: dict | None = None) -> MonolithicReference:
-    return MonolithicReference.from_vessel_fmu(fmu, vessel_values, tether_values)
+    return monolithic_reference(fmu, vessel_values, tether_values)
 
 
 def first_harmonic(time, series, phasors):

@@ -7,7 +7,9 @@ coefficients A/(ρV) and B/(ρVω), V = 2πR³/3, against kR = ω²R/g:
 
 * heave, Hulme's Table 1, as tabulated in LHEEA/Hulme_Heaving_Sphere,
   comparison/HulmeResult.dat ("Hulme (1982) Heaving Hemisphere Radiation Force");
-* surge, Hulme's Table 2 (the same paper; values transcribed from it);
+* surge, Hulme's Table 2 (the same paper), as tabulated in symbiotic-engineering/
+  MarineHydro.jl, paper/HulmeData.jl (commit 1990f4c6; its heave table there equals
+  LHEEA's at all 25 kR, 0.05–10, to the 4 digits printed);
 * ω → ∞: A₃₃/(ρV) = 1/2 exactly (the body and its image, which φ = 0 on z = 0 makes a
   whole sphere heaving in unbounded fluid: ½ of its displaced mass).
 

@@ -44,6 +44,7 @@ from harness.analyses.rao import regular_wave_response
 from models.errors import ParameterError
 from models.vessel.rao import frequency_domain_rao
 from models.vessel.vessel_model import LinearHydrodynamics
+from models.vessel.waves import height_from_steepness
 from test_vessel_small_waves import hull
 
 HEAVE, ROLL, PITCH = 2, 3, 4
@@ -58,7 +59,7 @@ def responses(period: float, dof: int, heading: float, steepness: float = STEEPN
     linear = LinearHydrodynamics(db, params)
     w, beta = 2 * math.pi / period, math.radians(heading)
     fd, fit = (frequency_domain_rao(linear, w, beta, fitted=f)[0, dof] for f in (False, True))
-    height = db.g * period ** 2 / (2 * math.pi) / steepness
+    height = height_from_steepness(period, steepness, db.g)
     lin, nl = (regular_wave_response(db, params, period, height, heading, nonlinear).first[dof]
                for nonlinear in (False, True))
     return fd, fit, lin, nl

@@ -39,6 +39,7 @@ from models.vessel.hull_build import DEFAULT_SHIP, database, parameter_defaults
 from models.vessel.hydrostatics import hydrostatics
 from models.vessel.vessel_model import VesselModel
 from models.vessel.vessel_params import VesselParameters
+from models.vessel.waves import WaveField, height_from_steepness
 from test_vessel_model import SPECS
 
 CACHE = ROOT / "build" / "cache"
@@ -67,17 +68,13 @@ def hull(name: str):
     return db, replace(params, surge_stiffness=spring, sway_stiffness=spring)
 
 
-def wavelength(period: float) -> float:
-    return 9.81 * period ** 2 / (2 * np.pi)
-
-
 @lru_cache(maxsize=None)
 def harmonics(name: str, period: float, steepness: float, nonlinear: bool):
     """(mean (6,), first harmonic per unit wave amplitude (6,) complex, second-harmonic
     amplitude (6,)) of the pose from equilibrium in regular head waves H = λ/steepness
     (module doc)."""
     db, params = hull(name)
-    r = regular_wave_response(db, params, period, wavelength(period) / steepness, 180.0, nonlinear,
+    r = regular_wave_response(db, params, period, height_from_steepness(period, steepness, db.g), 180.0, nonlinear,
                               steps=STEPS, settle=SETTLE, fit=FIT)
     return r.mean, r.first, r.second
 
@@ -91,6 +88,24 @@ def differences(name: str, period: float, dof: int) -> np.ndarray:
 def slope(diff: np.ndarray) -> float:
     """Log-log slope of the differences against the wave height."""
     return float(np.polyfit(np.log(1.0 / np.array(STEEPNESS)), np.log(diff), 1)[0])
+
+
+@pytest.mark.parametrize("period", [5.0, 20.0])
+def test_wave_height_of_a_steepness_is_the_wave_fields_own_wavelength_over_it(period):
+    """The heights of these runs, H = λ/steepness (models.vessel.waves.height_from_steepness):
+    λ = gT²/(2π) (closed form, to 1e-14), and the regular WaveField of that height and
+    period repeats its elevation every λ, is opposite at λ/2 (to 1e-12 of H: its own
+    k = ω²/g) and spans H crest to trough (sampled every λ/2000: within (π/2000)²/2 =
+    1.2e-6 of H, asserted 5e-6)."""
+    height = height_from_steepness(period, 500, 9.81)
+    wavelength = 9.81 * period ** 2 / (2 * np.pi)
+    assert height * 500 == pytest.approx(wavelength, rel=1e-14)
+    wave = WaveField.regular(height, period, 0.0, phase=0.3)
+    x = np.linspace(-wavelength, wavelength, 4001)
+    zeta = wave.elevation(x, np.zeros_like(x), 1.7)
+    assert np.abs(wave.elevation(x + wavelength, np.zeros_like(x), 1.7) - zeta).max() < 1e-12 * height
+    assert np.abs(wave.elevation(x + wavelength / 2, np.zeros_like(x), 1.7) + zeta).max() < 1e-12 * height
+    assert zeta.max() - zeta.min() == pytest.approx(height, rel=5e-6)
 
 
 @pytest.mark.parametrize("period", [5.0, 8.0, 12.0, 20.0])

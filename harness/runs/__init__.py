@@ -1,2 +1,2 @@
 """Running FMUs: the fmpy runner, the coupling masters and the coupled job, results folders,
-and the plain C host."""
+the plain C host, and the monolithic reference from a Vessel FMU's resources."""

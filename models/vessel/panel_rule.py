@@ -28,6 +28,9 @@ from __future__ import annotations
 
 import math
 
+from . import checks
+from .waves import deep_water_wavelength
+
 WAVE_DIVISIONS = 5
 """Panels per shortest wavelength."""
 SHAPE_DIVISIONS = 6
@@ -35,10 +38,11 @@ SHAPE_DIVISIONS = 6
 
 
 def shortest_wavelength(omega_max: float, g: float = 9.81) -> float:
-    """Deep-water wavelength 2πg/ω² (m) at ``omega_max`` (rad/s)."""
-    if not omega_max > 0:
-        raise ValueError(f"omega_max must be positive, got {omega_max!r} rad/s")
-    return 2 * math.pi * g / omega_max ** 2
+    """Deep-water wavelength 2πg/ω² (m) at ``omega_max`` (rad/s)
+    (:func:`models.vessel.waves.deep_water_wavelength`); ValueError naming ``omega_max``
+    if it is not > 0."""
+    checks.positive(omega_max=omega_max)
+    return deep_water_wavelength(omega_max, g)
 
 
 KINDS = ("cylinder", "box", "wigley")

@@ -58,6 +58,21 @@ _ROW_REACH = 0.5      # k_max·r, points at a single depth
 _NODE_BATCH = 4       # lattice nodes per matrix product of the Taylor table
 
 
+def deep_water_wavelength(omega: float, g: float = 9.81) -> float:
+    """λ = 2π/k = 2πg/ω² (m) of deep-water waves of circular frequency ``omega`` (rad/s),
+    k = ω²/g as in :class:`WaveField`; ValueError naming ``omega`` or ``g`` if not > 0."""
+    checks.positive(omega=omega, g=g)
+    return 2 * math.pi * g / omega ** 2
+
+
+def height_from_steepness(period: float, steepness: float, g: float = 9.81) -> float:
+    """Crest-to-trough height H = λ/``steepness`` (m) of regular deep-water waves of
+    ``period`` T (s), λ = gT²/(2π) (:func:`deep_water_wavelength` at ω = 2π/T);
+    ``steepness`` is the ratio λ/H (> 0; 500 is a small wave)."""
+    checks.positive(period=period, steepness=steepness)
+    return deep_water_wavelength(2 * math.pi / period, g) / steepness
+
+
 class Lattice(NamedTuple):
     """Taylor table of Σ c_j e^{k_j u} on a square lattice in (depth, s) (:meth:`WaveField.real_series`):
     ``table`` (M + 1, rows × stride) complex F⁽ᵐ⁾/m! at the node of column b and row l
