@@ -382,8 +382,8 @@ def test_calibrate_with_a_bad_record_exits_2_naming_file_and_line(monkeypatch, c
         write_timeseries(tmp_path / f"s{length}.csv", time,
                          {**signals, "tension.top": 43200.0 + 25.4 * length + noise}, units)
         static += ["--static", f"{length}=s{length}.csv"]
-    shallow = write_record(tmp_path / "shallow.csv", "time [s],tension.top [N],cage.heave_acceleration [m/s2],"
-                           "cage.heave_velocity [furlong/fortnight]", ["0,1,2,3"] * 20)
+    write_record(tmp_path / "shallow.csv", "time [s],tension.top [N],cage.heave_acceleration [m/s2],"
+                 "cage.heave_velocity [furlong/fortnight]", ["0,1,2,3"] * 20)
     code, err = main(monkeypatch, capsys, tmp_path, "calibrate", *static, "--shallow", "30=shallow.csv")
     one_line_error(code, err, tmp_path, "tethersim: error: shallow.csv: line 1: unknown unit "
                    "'furlong/fortnight' for column 'cage.heave_velocity'")
