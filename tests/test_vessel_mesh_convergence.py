@@ -24,6 +24,7 @@ from models.errors import ParameterError
 from models.vessel import hulls, panel_rule
 from models.vessel.hull_build import CONVERGENCE_JSON, CONVERGENCE_TEXT, DEFAULT_SHIP, database, parameter_defaults
 from models.vessel.hydrodb import HydroDatabase
+from models.vessel.hydrostatics import hydrostatics
 from models.vessel.vessel_model import VesselModel
 from models.vessel.vessel_params import VesselParameters
 
@@ -54,7 +55,7 @@ def test_the_default_ship_is_meshed_by_the_rule():
     np.testing.assert_array_equal(a.faces, b.faces)
     np.testing.assert_array_equal(a.vertices, b.vertices)
     fine, how = DEFAULT_SHIP.fine_mesh()
-    assert how == "panel size 1 m instead of 2 m, 20 rows over the draft"
+    assert how == "panel size 1 m instead of 2 m, 24 rows over the draft"
     assert 3.5 < len(fine.faces) / len(a.faces) < 4.5
 
 
@@ -126,18 +127,51 @@ def test_built_fmu_bundles_the_convergence_report(tmp_path, capsys):
 
 
 def test_default_vessel_fmu_states_its_convergence(vessel_fmu):
-    """Vessel.fmu (the default ship, 720 BEM panels against 2800): surge, heave and pitch
-    within 1 % (measured ≤ 0.94 %, B33), the lateral dofs not within the 2 % target
-    (measured sway 1.8 %, roll 3.0 %, yaw 3.9 % B66; why this mesh stays the default:
-    DEFAULT_SHIP's docstring), and the report says so."""
+    """Vessel.fmu (the default ship, 1152 graded wetted BEM panels against the same law's
+    4512): every dof within the 2 % target (measured: largest 1.70 % A66, roll 1.35 %
+    |X4|, sway 0.85 % A22; surge, heave and pitch ≤ 0.62 % B33; the uniform 720-panel mesh
+    was 3.9 % off, B66: DEFAULT_SHIP's docstring), and the report says so."""
     with zipfile.ZipFile(vessel_fmu) as z:
         report = json.loads(z.read(f"resources/{CONVERGENCE_JSON}"))
         text = z.read(f"resources/{CONVERGENCE_TEXT}").decode()
     rows = {r["quantity"]: r["difference"] for r in report["rows"]}
-    assert (report["panels"], report["fine_panels"]) == (720, 2800)
+    assert (report["panels"], report["fine_panels"]) == (1152, 4512)
     assert max(rows[q] for q in ("A11", "A33", "A55", "B11", "B33", "B55", "|X1|", "|X3|", "|X5|")) < 0.01
-    assert not report["converged"] and report["worst"] == "B66" and 0.03 < report["worst_difference"] < 0.045
-    assert "NOT within the 2 % target" in text.splitlines()[0]
+    assert {q[1] if q[0] != "|" else q[2] for q in rows} == set("123456")      # all six dofs checked
+    assert report["converged"] and 0.01 < report["worst_difference"] <= 0.02
+    assert "within the 2 % target" in text.splitlines()[0] and "NOT" not in text.splitlines()[0]
+
+
+def test_graded_wigley_keeps_every_panel_within_the_panel_size():
+    """The default ship's grading (0.6 in x and z) packs the stations towards the stem
+    (sine law) and the rows towards the keel and the waterline (cosine law), with the
+    fewest stations and rows whose largest spacing is within the 2 m panel size:
+    34.5·(1 − 0.6 + 0.3π)/2 → 24 stations per half length, 12 rows (DEFAULT_SHIP's
+    minimum). Ends (stem, keel, waterline) stay, the hull stays exactly mirror-symmetric,
+    and the displacement is within 0.5 % of the Wigley's closed form 4/9·L·B·T (faceting;
+    measured −0.20 % graded, −0.22 % for the uniform 18 × 10 mesh)."""
+    graded = DEFAULT_SHIP.mesh()
+    g, n = 0.6, 24
+    x = np.unique(np.round(graded.vertices[:, 0], 9))
+    x = x[x >= 0]
+    assert len(x) == n + 1 and x[-1] == pytest.approx(34.5, abs=1e-12)
+    assert x[1] == pytest.approx(34.5 * ((1 - g) / n + g * math.sin(math.pi / (2 * n))), rel=1e-9)
+    assert x[-1] - x[-2] == pytest.approx(34.5 * ((1 - g) / n + g * (1 - math.cos(math.pi / (2 * n)))), rel=1e-7)
+    assert 34.5 * hulls.graded_stretch(g) / (n - 1) > 2.0 >= np.diff(x).max()   # 23 stations would not do
+    z = np.unique(np.round(graded.vertices[:, 2], 9))
+    assert z[0] == pytest.approx(-4.9, abs=1e-12) and np.any(z == 0.0) and np.sum(z < 0) == 12
+    rows = np.diff(z[z <= 0])
+    end = 4.9 * ((1 - g) / 12 + g * (1 - math.cos(math.pi / 12)) / 2)
+    np.testing.assert_allclose([rows.min(), rows[0], rows[-1]], end, rtol=1e-7)
+    assert rows.max() == pytest.approx(4.9 * ((1 - g) / 12 + g * math.sin(math.pi / 12) / 2), rel=1e-7)   # mid-draft
+    mirrored = graded.vertices * [1.0, -1.0, 1.0]
+    assert np.abs(mirrored[:, None, :] - graded.vertices[None, :, :]).sum(-1).min(1).max() < 1e-9
+    exact = 4 / 9 * 69.0 * 14.5 * 4.9
+    uniform = hulls.wigley(**{**DEFAULT_SHIP.shape, "x_grading": 0.0, "z_grading": 0.0, "draft_divisions": 10})
+    for mesh in (uniform, graded):
+        assert abs(hydrostatics(mesh, np.zeros(3)).volume / exact - 1) < 0.005
+    with pytest.raises(ParameterError, match="z_grading"):
+        hulls.wigley(z_grading=1.5)
 
 
 def test_a_fine_mesh_too_large_to_solve_is_reported_unchecked(monkeypatch, ship):
@@ -147,7 +181,7 @@ def test_a_fine_mesh_too_large_to_solve_is_reported_unchecked(monkeypatch, ship)
     report = mesh_convergence.convergence_report(ship[0], *DEFAULT_SHIP.fine_mesh())
     assert report["converged"] is None and report["rows"] == [] and report["fine_panels"] > 1000
     assert mesh_convergence.table(report).startswith(
-        f"mesh convergence: not checked: the mesh with 4× the panels (panel size 1 m instead of 2 m, 20 rows over "
+        f"mesh convergence: not checked: the mesh with 4× the panels (panel size 1 m instead of 2 m, 24 rows over "
         f"the draft) has {report['fine_panels']} wetted panels, more than the 1000 solved here")
 
 
@@ -177,11 +211,13 @@ def test_short_jonswap_runs_and_matches_the_database_solved_higher(ship, period,
     hydrodynamics, one realisation: refused without the tail (the old behaviour), accepted
     with it, and the rms heave, pitch and sheave heave over 300 s within ``tolerance`` of
     the same run on the database solved to 4.8 rad/s (same mesh), the rms of the
-    difference of the time series within 2 × ``tolerance``. Measured: rms 0.17 % (Tp 4 s)
-    and 0.09 % (6.67 s), differences 0.5 % and 0.24 % of the rms; the tail's form does not
-    show in them (X_D = 0 or held constant above 2.5 rad/s give the same to 4 digits: this
-    69 m ship hardly answers waves shorter than 10 m), the rest is the radiation memory
-    fitted to B(ω) up to 2.5 instead of 4.8 rad/s."""
+    difference of the time series within 2 × ``tolerance``. Measured on the graded
+    1152-panel mesh: rms 0.44 % (Tp 4 s) and 0.16 % (6.67 s), differences 0.73 % and 0.49 %
+    of the rms (the uniform 720-panel mesh: 0.17 %, 0.09 %; 0.5 %, 0.24 %); the tail's form
+    does not show in them (X_D = 0 above 2.5 rad/s moves the rms by ≤ 4e-6: this 69 m ship
+    hardly answers waves shorter than 10 m), the rest is the radiation memory fitted to
+    B(ω) up to 2.5 instead of 4.8 rad/s and the solution above 2.5 rad/s itself, on panels
+    (up to 1.93 m) short of the rule there."""
     with_tail, solved, base = ship
     params = replace(base, wave_kind=2, wave_height=height, wave_period=period, nonlinear=False, wave_ramp=20.0)
     no_tail = HydroDatabase({**with_tail.as_dict(), "tail_omega": with_tail.omega[-1]})

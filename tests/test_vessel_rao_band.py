@@ -10,28 +10,27 @@ regular_wave_response`): VesselModel in regular waves of H = λ/500, first harmo
 least squares over 6 whole periods after 3, 50 steps a period. Heave and pitch in head
 seas, roll in beam seas (heading 90°).
 
-What separates them, measured on the 720-panel ship (ω 0.1–2.5 rad/s; the tables of
+What separates them, measured on the graded 1152-panel ship (ω 0.1–2.5 rad/s; the tables of
 benchmarks/vessel_rao_table.py at 4–20 s):
 
 * the integrator: nothing. The linear model's RAO equals the frequency-domain one with
   the model's own fitted radiation (``fitted=True``) to < 1e-12 (exact propagator for the
   linear part, started in its periodic response, fitted over whole periods);
 * the radiation fit (ERA state space of K(t) with its passivity feedthrough,
-  :mod:`models.vessel.radiation_ss`): its K̂(iω) differs from B + iω(A − A∞) by ≤ 0.9 %
-  of ω(M + A) in heave and pitch at 4–20 s, which moves the RAOs by up to 1.3 % (pitch,
-  heave at 5 s); in roll the passivity feedthrough (0.8 % of the largest B₄₄)
+  :mod:`models.vessel.radiation_ss`) moves the RAOs by up to 1.3 % (pitch 1.29 %, heave
+  1.18 % at 5 s); in roll the passivity feedthrough (0.8 % of the largest B₄₄)
   is 49 % of the potential roll damping at the 10 s roll resonance, 1.8 % of the RAO
   with the 5 % viscous roll damping there;
-* the non-linear FK: ≤ 0.06 % in heave and pitch at λ/500; in roll ≤ 1.04 % away from
-  resonance, but 8.3 % at the roll resonance (10 s), falling as H (2.4 % at λ/2000,
-  0.6 % at λ/8000): an amplitude-dependent roll restoring (the faceted waterline row and
+* the non-linear FK: ≤ 0.03 % in heave and pitch at λ/500; in roll ≤ 0.43 % away from
+  resonance, but 3.0 % at the roll resonance (10 s), falling as H (0.94 % at λ/2000,
+  0.25 % at λ/8000; on the uniform 720-panel mesh 8.3, 2.4, 0.6 %): an amplitude-dependent roll restoring (the faceted waterline row and
   the wall-sided GZ), amplified by the resonance as 1/(2ζ) (ζ ≈ 6 %). Near resonance the
   RAO is set by the damping, so a 5 % roll damping ratio that is a modelling choice
   (viscous, not potential flow) limits any comparison there far more than the model does.
 
 Tolerances: 2 % linear and 2.5 % non-linear against the frequency domain away from
-resonance (the fit's 1.3 %, the non-linear 1.04 % on top); 3 % linear at the roll
-resonance. Run time ≈ 10 s with the database cached (13 cases, 27 time-domain runs).
+resonance (the fit's 1.3 %, and the non-linear FK's up to 1.04 % on top, measured on the
+uniform mesh); 3 % linear at the roll resonance. Run time ≈ 10 s with the database cached (13 cases, 27 time-domain runs).
 """
 from __future__ import annotations
 
@@ -69,7 +68,7 @@ def responses(period: float, dof: int, heading: float, steepness: float = STEEPN
 @pytest.mark.parametrize("name, dof, heading", CASES)
 def test_time_domain_raos_match_the_frequency_domain_away_from_resonance(name, dof, heading, period):
     """Linear within 2 % and non-linear (λ/500) within 2.5 % of the frequency-domain RAO
-    (measured ≤ 1.32 % and ≤ 1.35 %, pitch at 5 s; roll ≤ 1.58 % at 20 s); the linear one
+    (measured ≤ 1.29 % and ≤ 1.30 %, pitch at 5 s; roll ≤ 1.42 % at 20 s); the linear one
     equals the frequency-domain RAO with the fitted radiation to 1e-8 (round-off: measured
     ≤ 1.2e-13)."""
     fd, fit, lin, nl = responses(period, dof, heading)
@@ -85,7 +84,7 @@ def test_roll_at_resonance_is_limited_by_the_radiation_fit_and_converges_in_smal
     """Beam seas at the 10 s roll resonance: the linear model within 3 % of the frequency
     domain (measured 1.8 %, all of it the radiation fit's feedthrough); the non-linear
     model's difference from the linear one falls with the wave height (λ/500, /2000,
-    /8000: measured 8.3 %, 2.4 %, 0.6 %, ∝ H; module doc) and is below 1 % at λ/8000."""
+    /8000: measured 3.0 %, 0.94 %, 0.25 %, ∝ H; module doc) and is below 1 % at λ/8000."""
     fd, fit, lin, _ = responses(ROLL_RESONANCE, ROLL, 90.0)
     assert abs(lin - fit) < 1e-8 * abs(fd)
     assert abs(lin - fd) < 0.03 * abs(fd)

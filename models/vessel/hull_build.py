@@ -247,21 +247,24 @@ def write_resources(spec: HullSpec, folder: Path, cache_dir: Path) -> list[Path]
 
 
 DEFAULT_SHIP = HullSpec(
-    kind="wigley", shape=dict(length=69.0, beam=14.5, draft=4.9, freeboard=3.0, panel_size=2.0, draft_divisions=10),
+    kind="wigley", shape=dict(length=69.0, beam=14.5, draft=4.9, freeboard=3.0, panel_size=2.0, draft_divisions=12,
+              x_grading=0.6, z_grading=0.6),
     cog=(0.0, 0.0, 0.6), gyration=(5.1, 17.25, 17.25), aframe=(-34.5, 0.0, 6.0), roll_damping_ratio=0.05)
 """The ROPOS support ship: Wigley L = 69 m, B = 14.5 m, T = 4.9 m (≈ 2 230 t), G 0.6 m
 above the waterline (GM_T ≈ 1 m), radii 0.35 B, 0.25 L, 0.25 L, sheave on the centreline
 at the stern, 6 m above the waterline. Panels of 2 m: the panel rule's 1.972 m (λ/5 at
-ω = 2.5 rad/s) makes the very same mesh (tested), 720 BEM panels, 10 rows over the draft.
-Against the mesh with 4× the panels (1 m, 20 rows; its mesh_convergence.txt) the head-sea
-dofs agree within 1 % (surge, heave, pitch: A, B, |X|), the lateral ones do not: sway
-1.8 %, roll 3.0 % (A44), yaw 3.9 % (B66). The differences fall at first order in the panel
-size along x and in the row height (2 m with 20 rows: 2.9 %, B66; 1 m with 10 rows: 1.8 %,
-|X4|, both against 1 m, 20 rows): 1 m with 14 rows (1960 panels) is still 2.1 % (A66) off
-its own 4× (0.5 m, 28 rows: 7728 panels), whose solution alone takes 164 s CPU (319 s wall
-on the loaded 2-core machine) with the BEM's mirror symmetries
-(:mod:`models.vessel.hydrodb_build`; this mesh: database 9 s CPU, report 18 s): too much
-for every CI build; in head seas, the coupled job's, roll and yaw are not excited. Solved to 2.5 rad/s, the diffraction tail to 5 rad/s
+ω = 2.5 rad/s) makes the very same mesh (tested). Graded (:func:`models.vessel.hulls.wigley`,
+0.6 in x and z): stations packed towards bow and stern, rows over the draft towards the
+keel and the waterline, with no panel beyond the 2 m (24 stations per half length, 1.93 m
+amidships, 0.62 m at the stem; 12 rows): 1152 wetted BEM panels. Against the same law
+with 4× the panels (1 m, 24 rows: 4512; its mesh_convergence.txt) every dof agrees within
+the 2 % target: largest 1.70 % (A66), roll 1.35 % (|X4|), sway 0.85 % (A22), surge, heave
+and pitch ≤ 0.62 % (B33). The uniform 2 m mesh (18 stations, 10 rows, 720 panels) did not
+(sway 1.8 %, roll 3.0 % A44, yaw 3.9 % B66: uniform refinement converges at first order,
+2 % would take ≈ 2800 panels); graded 22 × 12 (0.4): 2.17 % (A66), 26 × 10 (0.85): 1.93 %
+(|X4|), 28 × 10 (1.0): 1.89 % (|X4|). Cost with the BEM's mirror symmetries
+(:mod:`models.vessel.hydrodb_build`): database 27 s CPU, report 58 s (720 uniform panels:
+8 s and 15 s). Solved to 2.5 rad/s, the diffraction tail to 5 rad/s
 (JONSWAP down to Tp = 3.8 s).
 Linear roll damping 5 % of critical (viscous and bilge-keel damping of a ship of this
 size, which potential flow leaves out: Ikeda-type estimates give 3–10 %). Without it the

@@ -42,9 +42,10 @@ a depth ~1/k of the waterline (ρga/k per metre of waterline). The Froude-Krylov
 no tail (the model integrates it at each wave's own frequency), nor does radiation (its
 memory is fitted to the solved B(ω)). Effect on the default ship (solved to 2.5 rad/s, the
 tail to 5), against the same mesh solved to 4.8 rad/s, head-sea JONSWAP, one realisation,
-500 s: rms heave, pitch and sheave heave within 0.17 % (Tp 4 s) and 0.09 % (Tp 6.67 s),
-linear or non-linear FK; the tail's form does not show (X_D = 0 or held constant above
-2.5 rad/s give the same to 4 digits: the 69 m ship hardly answers waves shorter than 10 m),
+400 s, linear FK: rms heave, pitch and sheave heave within 0.44 % (Tp 4 s) and 0.16 %
+(Tp 6.67 s) (the uniform 720-panel mesh: 0.17 % and 0.09 %, linear or non-linear FK); the
+tail's form does not show (X_D = 0 above 2.5 rad/s moves them by ≤ 4e-6: the 69 m ship
+hardly answers waves shorter than 10 m),
 so a hull of a size comparable with those waves should be solved higher instead
 (``omega`` of :class:`~models.vessel.hull_build.HullSpec`, ``--omega`` of vessel-fmu).
 """
