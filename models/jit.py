@@ -50,7 +50,10 @@ def _package_digest() -> str:
 
 
 class _ContentKeyedCacheLocator(caching.UserProvidedCacheLocator):
-    """Cache locator keyed on the source file's content hash, for ``models`` files."""
+    """Cache locator keyed on the source file's content hash, for this package's files
+    only: every FMU bundles its own copy of this module, and in a process with several
+    FMUs each copy's locator must leave the other copies' files (keyed on their own
+    package's content) to their own locators."""
 
     def __init__(self, py_func, py_file):
         self._py_file = py_file
@@ -60,7 +63,7 @@ class _ContentKeyedCacheLocator(caching.UserProvidedCacheLocator):
     @classmethod
     def from_function(cls, py_func, py_file):
         path = Path(py_file).resolve()
-        if _PACKAGE_DIR.name not in path.parts[:-1] or not path.exists():
+        if _PACKAGE_DIR not in path.parents or not path.exists():
             return None
         return caching._SourceFileBackedLocatorMixin.from_function.__func__(cls, py_func, py_file)
 
