@@ -399,7 +399,8 @@ def test_the_results_folder_of_a_winch_run(fmus, tmp_path):
     """harness.run_coupled with JOB (in this process): the time series add the winch's
     outputs, deployed length and cage depth, equal to a direct master call; the summary's
     ``winch`` section has the pay-out range (6 m, the programme's integral), power, saturated
-    fraction and snap loads; the depth, power and compensation figures are written."""
+    fraction and snap loads (the largest tension over the static one of the length deployed
+    at that sample); the depth, power and compensation figures are written."""
     from harness.runs.coupled_job import WINCH_SIGNALS, run_coupled
     from harness.runs.results import read_timeseries
     result = run_coupled(None, JOB, tmp_path / "job", vessel_fmu=fmus["vessel"], tether_fmu=fmus["tether"],
@@ -426,5 +427,10 @@ def test_the_results_folder_of_a_winch_run(fmus, tmp_path):
     assert w["energy_j"] == direct.winch_outputs["winch.energy"][-1] < 0.0        # lowering regenerates
     assert w["wave_band_rms_m"] is None      # 10 s: too short for the wave-band spectra
     assert w["snap_loads"]["tension_max_n"] == s["statistics"]["tension.top"]["max"]
+    # against the static tension W·L(t) + W_CG of the length deployed at each sample
+    tether = TetherCageParameters()
+    static = static_top_tension(result["tether.deployed_length"], tether.weight_per_length, tether.cage_weight)
+    assert w["snap_loads"]["tension_max_over_static"] == pytest.approx(np.max(result["tension.top"] / static),
+                                                                       rel=1e-12)
     assert w["snap_loads"]["snap_count"] == 0
     assert w["saturated_fraction"] == 0.0    # 0.5 m/s² ramps: each 50 ms step's jump delivered in 25 ms

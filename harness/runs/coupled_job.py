@@ -67,7 +67,7 @@ from harness.analyses.analysis import welch_spectrum
 from harness.inputs.coupled_scenario import VESSEL, CoupledScenario, load_coupled_scenario
 from harness.inputs.winch_settings import FMU_NAMES as WINCH_KEYS
 from harness.runs.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, DEFAULT_WINCH_FMU, Trajectory
-from harness.analyses.report import MIN_SEGMENT, segment_duration, winch_analysis
+from harness.analyses.report import MIN_SEGMENT, segment_duration, static_tensions, winch_analysis
 from harness.runs.results import write_run_folder
 from harness.inputs.scenario import ScenarioError
 
@@ -181,15 +181,18 @@ def _winch_segment(run: coupling.CoupledRun) -> float | None:
     return segment if segment >= MIN_SEGMENT else None
 
 
-def winch_summary(run: coupling.CoupledRun, trajectory: Trajectory) -> dict:
+def winch_summary(run: coupling.CoupledRun, trajectory: Trajectory, parameters: Mapping[str, object]) -> dict:
     """``summary.json``'s ``winch`` section: :func:`harness.analyses.report.winch_analysis`
     over the whole run (pay-out and deployed length ranges, largest rope speed, peak
     power, net energy, saturated fraction, the compensation's wave-band figures) and the
-    snap loads: top tension extremes [N], the largest over the static tension and
-    TetherCage's ``snap.count`` at the end."""
+    snap loads: top tension extremes [N], the largest ratio of the top tension to the
+    static top tension at the length deployed at that sample (TetherCage ``parameters``
+    by name; :func:`~harness.analyses.report.static_tensions`) and TetherCage's
+    ``snap.count`` at the end."""
+    static = static_tensions(parameters, trajectory["tether.deployed_length"])["tension.top"]
     return {**winch_analysis(trajectory, float(run.time[0]), _winch_segment(run)),
             "snap_loads": {"tension_max_n": float(np.max(run.tension)), "tension_min_n": float(np.min(run.tension)),
-                           "tension_max_over_static": float(np.max(run.tension)) / run.static_tension,
+                           "tension_max_over_static": float(np.max(run.tension / static)),
                            "snap_count": run.snap_count}}
 
 
@@ -264,7 +267,7 @@ def run_coupled(scenario: CoupledScenario | str | Path | None = None,
     simulation_wall_time = clock.perf_counter() - began
     signals = time_series(run)
     trajectory = winch_trajectory(run, signals, units, fmus) if winch is not None else None
-    section = winch_summary(run, trajectory) if winch is not None else None
+    section = winch_summary(run, trajectory, scenario.tether_parameters) if winch is not None else None
     if not write:
         content = summary(scenario, run, signals, simulation_wall_time, clock.perf_counter() - started, fmus, [],
                           section)
