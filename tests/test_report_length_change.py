@@ -91,3 +91,16 @@ def test_a_snap_is_judged_against_the_static_tension_of_its_length():
     assert len(events) == 1 and events[0].slack_start == pytest.approx(90.0, abs=0.011)
     assert events[0].rise_rate == pytest.approx(400e3, rel=1e-9)
     assert analysis.detect_snap_loads(time, tension, static_tension=static[0]) == []
+
+
+def test_the_spectrum_plot_marks_each_mode_from_the_start_to_the_end_length(recovery, monkeypatch, tmp_path):
+    """The spectrum figure spans each rod mode from its start-length to its end-length
+    frequency (1730 m → 1330 m: f1 0.264 → 0.308 Hz) instead of marking the start's only."""
+    from harness.analyses import plots
+    figures = []
+    monkeypatch.setattr(plots, "_save", lambda figure, path: figures.append(figure) or path)
+    plots.spectrum(recovery.report, tmp_path / "spectrum.png")
+    labels = figures[0].axes[0].get_legend_handles_labels()[1]
+    start, end = recovery.report.natural_frequencies, recovery.report.final_natural_frequencies
+    for order, (f0, f1) in enumerate(zip(start, end), start=1):
+        assert f"f{order}: {f0:.3g} → {f1:.3g} Hz (rod + tip mass, start → end length)" in labels

@@ -52,7 +52,8 @@ def time_series(trajectory: Trajectory, path: Path) -> Path:
 
 def spectrum(report: Report, path: Path) -> Path:
     """Welch spectrum of cage acceleration [(m/s²)²/Hz] with the odd harmonics of the
-    excitation peak and the rod-with-tip-mass natural frequencies marked."""
+    excitation peak and the rod-with-tip-mass natural frequencies marked (as a band from
+    the start length's to the end length's when the winch changed the deployed length)."""
     spectral: Spectral = report.spectral
     cage = spectral.cage_acceleration
     figure = Figure(figsize=(10, 5.5), layout="constrained")
@@ -67,9 +68,14 @@ def spectrum(report: Report, path: Path) -> Path:
         axes.axvline(harmonic.expected, color="tab:orange", ls="--", lw=1.0,
                      label=f"{harmonic.order}f = {harmonic.expected:.3g} Hz "
                            f"({100 * harmonic.variance_fraction:.2g} % of variance)")
-    for order, frequency in enumerate(report.natural_frequencies, start=1):
-        axes.axvline(frequency, color="tab:green", ls=":", lw=1.2,
-                     label=f"f{order} = {frequency:.3g} Hz (rod + tip mass)")
+    start, end = report.natural_frequencies, report.final_natural_frequencies
+    for order, (frequency, final) in enumerate(zip(start, end), start=1):
+        if np.isclose(frequency, final, rtol=1e-3):
+            axes.axvline(frequency, color="tab:green", ls=":", lw=1.2,
+                         label=f"f{order} = {frequency:.3g} Hz (rod + tip mass)")
+        else:   # the deployed length changed: the mode swept from its start to its end value
+            axes.axvspan(min(frequency, final), max(frequency, final), color="tab:green", alpha=0.15,
+                         label=f"f{order}: {frequency:.3g} → {final:.3g} Hz (rod + tip mass, start → end length)")
     axes.set_xlim(0.03, min(10.0, cage.frequency[-1]))
     axes.set_xlabel("frequency [Hz]")
     axes.set_ylabel("spectral density [(m/s²)²/Hz]")
