@@ -208,6 +208,29 @@ def test_mirror_symmetry_gives_the_coefficients_of_the_whole_mesh(offset, axes):
         assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max(), key
 
 
+def test_bem_matrices_are_freed_at_each_frequency_and_factorised_by_quarters(monkeypatch):
+    """Memory (hydrodb_build's module doc): the quarter-symmetric box is solved one frequency
+    at a time, capytaine's cache of its matrices' macro blocks empty before each and after
+    the last (it kept every frequency's: the default ship's FMU build peaked at 5.5 GB
+    instead of 2.0); the quarter-size LU solves a random 2×2×2×2 nested block circulant
+    system like a dense solve of its full form, to 1e-12. Run time ~2 s."""
+    import capytaine as cpt
+    from capytaine.tools.block_circulant_matrices import NestedBlockCirculantMatrix
+    from models.vessel.hydrodb_build import _QuarterLU
+    cached, solve_all = [], cpt.BEMSolver.solve_all
+    cache_size = lambda: NestedBlockCirculantMatrix.to_BlockCirculantMatrix.cache_info().currsize  # noqa: E731
+    monkeypatch.setattr(cpt.BEMSolver, "solve_all",
+                        lambda self, problems, **kw: cached.append(cache_size()) or solve_all(self, problems, **kw))
+    build_database(hulls.box(12.0, 5.0, 1.25, freeboard=1.0, panel_size=1.0), (0.0, 0.0, -0.2),
+                   np.array([0.8, 2.0]), DIRECTIONS, lid=False)
+    assert cached == [0, 0, 0] and cache_size() == 0
+    rng = np.random.default_rng(3)
+    blocks = rng.normal(size=(4, 7, 7)) + 1j * rng.normal(size=(4, 7, 7)) + 8.0 * np.eye(7)
+    matrix, rhs = NestedBlockCirculantMatrix(blocks), rng.normal(size=28) + 1j * rng.normal(size=28)
+    exact = np.linalg.solve(np.asarray(matrix), rhs)
+    assert np.abs(_QuarterLU(matrix).solve(rhs) - exact).max() <= 1e-12 * np.abs(exact).max()
+
+
 def test_waterplane_lid_covers_the_waterplane_inside_the_hull():
     """The lid of a cylinder R = 5 m (grid from x = 0 and y = 0, spacing 1 m): squares
     inside the waterline (corners within R), normals down, area between that of the circle

@@ -41,6 +41,22 @@ mesh to rounding (tests/test_vessel_hydrodb.py); a warped quad's mirror image is
 capytaine along its other diagonal (its centre and area move by the warp), and the default
 ship's database (with this lid instead of capytaine's) moved by at most 1.5e-3 of each
 coefficient's largest value, in 9 s CPU instead of 22 s.
+
+Memory: with both mirror planes capytaine (3.0) holds the influence matrices S and D as
+``NestedBlockCirculantMatrix``, whose ``to_BlockCirculantMatrix`` (two half-size macro
+blocks, made by S @ b and by the LU factorisation of D) is a ``functools.lru_cache`` on the
+class: it kept every solved frequency's S and D with their macro blocks alive for the life
+of the process (6 (N/4)² complex numbers per frequency, N panels with the lid). So the
+problems are solved one frequency at a time and that cache is cleared after each (no
+operation changes: the same coefficients, bit for bit), and D is factorised as its four
+quarter-size diagonal blocks (:class:`_QuarterLU`; capytaine factorises the two half-size
+macro blocks: twice the memory, four times the LU work; the coefficients move by round-off:
+the default ship's A, B, X_D by ≤ 2e-15 of the largest of each, its report's fine-mesh
+values by ≤ 4e-16). Peak RSS of one process (OMP_NUM_THREADS=1), the default ship's database
+(1152 hull + 496 lid panels, 26 frequencies) and then its mesh convergence report (4512 +
+1948 panels, 3 frequencies): 1.96 GB and 5.53 GB before, 0.36 GB and 1.98 GB with the cache
+cleared, 0.32 GB and 1.13 GB with the quarter-size LU as well. Without the symmetries a
+frequency needs S, D and D's LU in full: 2.2 GB at N = 6460.
 """
 
 from __future__ import annotations
@@ -49,6 +65,9 @@ import time
 
 import capytaine as cpt
 import numpy as np
+import scipy.linalg
+from capytaine.bem.engines import DefaultMatrixEngine
+from capytaine.tools.block_circulant_matrices import NestedBlockCirculantMatrix
 
 from .froude_krylov import linear_froude_krylov_coefficients
 from .hydrodb import FORMAT_VERSION, HydroDatabase
@@ -119,8 +138,52 @@ def solve(mesh: Mesh, cog, omegas, directions, *, rho: float = 1025.0, g: float 
                 for w in [*omegas, *([np.inf] if infinite else [])] for d in DOFS]
     problems += [cpt.DiffractionProblem(body=body, omega=w, wave_direction=b, **env)
                  for w in omegas for b in directions]
-    results = cpt.BEMSolver(method="direct").solve_all(problems, progress_bar=False)
-    return cpt.assemble_dataset(results, hydrostatics=False), body, time.perf_counter() - start
+    return cpt.assemble_dataset(_solve_by_frequency(problems), hydrostatics=False), body, time.perf_counter() - start
+
+
+_HADAMARD = np.array([[1, 1, 1, 1], [1, -1, 1, -1], [1, 1, -1, -1], [1, -1, -1, 1]], float)
+
+
+class _QuarterLU:
+    """LU factors of a matrix with both mirror symmetries (capytaine's 2×2×2×2
+    ``NestedBlockCirculantMatrix``, first column of blocks a, b, c, d): the four
+    quarter-size blocks a ± b ± c ± d of its block-diagonal form (module doc: memory)."""
+
+    def __init__(self, matrix: NestedBlockCirculantMatrix):
+        a, b, c, d = matrix.blocks
+        self.dtype, self.shape = matrix.dtype, matrix.shape
+        self._lu = [scipy.linalg.lu_factor(block, overwrite_a=True, check_finite=False)
+                    for block in (a + b + c + d, a - b + c - d, a + b - c - d, a - b - c + d)]
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        parts = _HADAMARD @ rhs.reshape(4, -1)
+        solved = np.stack([scipy.linalg.lu_solve(lu, part) for lu, part in zip(self._lu, parts)])
+        return (_HADAMARD @ solved / 4.0).reshape(rhs.shape)
+
+
+class _QuarterEngine(DefaultMatrixEngine):
+    """capytaine's default engine, a matrix with both mirror symmetries factorised as
+    :class:`_QuarterLU` (and kept so, in the engine's cache, for the frequency's other
+    problems)."""
+
+    def linear_solver(self, A, b):
+        if isinstance(A, NestedBlockCirculantMatrix) and A.nb_blocks == 4:
+            factors = _QuarterLU(A)
+            if A is self.last_computed_matrices[1]:
+                self.last_computed_matrices = (self.last_computed_matrices[0], factors)
+            return factors.solve(b)
+        return A.solve(b) if isinstance(A, _QuarterLU) else super().linear_solver(A, b)
+
+
+def _solve_by_frequency(problems) -> list:
+    """capytaine's results of ``problems``, solved one frequency at a time, the influence
+    matrices of each frequency freed before the next (module doc: memory)."""
+    solver = cpt.BEMSolver(engine=_QuarterEngine(), method="direct")
+    results = []
+    for omega in dict.fromkeys(p.omega for p in problems):
+        results += solver.solve_all([p for p in problems if p.omega == omega], progress_bar=False)
+        NestedBlockCirculantMatrix.to_BlockCirculantMatrix.cache_clear()
+    return results
 
 
 def coefficients(ds, omegas, directions) -> dict:
