@@ -85,7 +85,7 @@ def symmetric_part(mesh: Mesh, symmetry: bool = True) -> tuple[np.ndarray, tuple
     the axes of the mirror planes that give the others: y = 0 (axis 1) and then x = 0
     (axis 0) when the panels are symmetric about them (module doc; none if not
     ``symmetry``)."""
-    part = np.flatnonzero(mesh.vertices[mesh.faces][..., 2].min(axis=1) < 0.0)
+    part = mesh.wetted
     axes = []
     for axis in (1, 0) if symmetry else ():
         half = mirror_half(mesh, part, axis)

@@ -100,6 +100,12 @@ class Mesh:
         return c / np.bincount(owner, a, minlength=len(self.faces))[:, None]
 
     @property
+    def wetted(self) -> np.ndarray:
+        """Indices of the panels reaching below the waterplane z = 0 (the hull at rest):
+        those the BEM solves and the waterplane lid closes."""
+        return np.flatnonzero(self.vertices[self.faces][..., 2].min(axis=1) < 0.0)
+
+    @property
     def enclosed_volume(self) -> float:
         """Signed volume enclosed by the surface, m³ (divergence theorem, exact
         for the triangulated surface); positive when normals point outward."""

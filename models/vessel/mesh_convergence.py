@@ -66,7 +66,7 @@ def convergence_report(db: HydroDatabase, fine: Mesh, refinement: str) -> dict:
     from .hydrodb_build import coefficients, solve   # capytaine: only when a report is computed
     fi, di = report_points(db)
     omegas, directions = db.omega[fi], db.direction[di]
-    wetted = int(np.sum(fine.centroids[:, 2] < 0.0))
+    wetted = len(fine.wetted)
     if wetted > MAX_FINE_PANELS:
         return dict(target=TARGET, converged=None, panels=int(db.bem_panels), fine_panels=wetted,
                     refinement=refinement, omega=omegas.tolist(), direction=directions.tolist(), rows=[])

@@ -33,7 +33,7 @@ def waterplane_lid(mesh: Mesh, spacing: float, from_zero=(False, False)) -> Mesh
     no square fits."""
     if not spacing > 0:
         raise ValueError(f"lid spacing must be positive, got {spacing!r} m")
-    wet = mesh.vertices[mesh.faces[mesh.vertices[mesh.faces][..., 2].min(axis=1) < 0.0].ravel()]
+    wet = mesh.vertices[mesh.faces[mesh.wetted].ravel()]
     if len(wet) == 0:
         return None
     x, y = (grid_lines(wet[:, k].min(), wet[:, k].max(), spacing, from_zero[k]) for k in (0, 1))
