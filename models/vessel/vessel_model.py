@@ -111,6 +111,7 @@ naming ``cog.z`` with GM_T and GM_L in m (an unstable hull used to capsize to Na
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 from scipy.linalg import expm
@@ -146,6 +147,11 @@ def wave_field(params: VesselParameters, g: float) -> WaveField:
     return WaveField.jonswap(params.wave_height, params.wave_period, params.wave_gamma, beta,
                              int(params.wave_seed), n_components=int(params.wave_components), g=g,
                              ramp=params.wave_ramp)
+
+
+_RADIATION_FITS: "weakref.WeakKeyDictionary[HydroDatabase, object]" = weakref.WeakKeyDictionary()
+"""The radiation fit about the database's reference, by database object (kept while the
+object lives: :meth:`LinearHydrodynamics.radiation_state_space`)."""
 
 
 class LinearHydrodynamics:
@@ -208,14 +214,15 @@ class LinearHydrodynamics:
     def radiation_state_space(self):
         """Stable state-space fit of K(t) about G (:mod:`models.vessel.radiation_ss`). The
         fit about the database's reference depends on the database alone, so it is kept
-        with the database object for the next model built from it (the FMU builds one at
-        instantiation and one at initialisation; a test builds dozens): its SVD took
-        0.07 s on a quiet core and up to 5 s with OpenBLAS's threads on a loaded host."""
-        ss = self.db.__dict__.get("_radiation_fit")
+        for the database object (:data:`_RADIATION_FITS`) for the next model built from it
+        (the FMU builds one at instantiation and one at initialisation; a test builds
+        dozens): its SVD took 0.07 s on a quiet core and up to 5 s with OpenBLAS's threads
+        on a loaded host."""
+        ss = _RADIATION_FITS.get(self.db)
         if ss is None:
             t = np.arange(0.0, MEMORY, KERNEL_STEP)
             kernel = retardation_function(self.db.omega, self.db.radiation_damping, t)
-            ss = self.db.__dict__["_radiation_fit"] = fit_state_space(t, kernel, order=FIT_ORDER, dt=FIT_STEP)
+            ss = _RADIATION_FITS[self.db] = fit_state_space(t, kernel, order=FIT_ORDER, dt=FIT_STEP)
         feedthrough = np.zeros((6, 6)) if ss.D is None else self.transform.T @ ss.D @ self.transform
         return ss.A, ss.B @ self.transform, self.transform.T @ ss.C, feedthrough
 
