@@ -8,7 +8,7 @@ ship's station keeping: freely floating, the non-linear FK's mean wave drift for
 astern in 3 h. The FMU runs in a fresh process (its bundled model is what is timed), setting the tether
 tension and reading the A-frame and motion outputs every step. ``--duration`` shorter
 than 3 h is extrapolated linearly to 3 h (the cost per step does not depend on time).
-The capytaine time is the wall time of the BEM solution stored in the database
+The capytaine time is the wall time of the BEM solution stored in the FMU's database
 (measured when it was built; ``--fresh`` solves it again, uncached). Goals (issue 4):
 non-linear ≥ 100×, linear ≥ 1000× real time. Wall-clock figures: on a shared machine
 take the best of a few runs (``--repeat``). The non-linear case runs twice: as the
@@ -33,6 +33,7 @@ sys.path.insert(0, str(ROOT))
 
 from fmu_src.build import build  # noqa: E402
 from models.vessel.hull_build import DEFAULT_SHIP, database  # noqa: E402
+from harness.runs.reference import vessel_from_fmu  # noqa: E402
 
 DT = 0.05
 THREE_HOURS = 3 * 3600.0
@@ -91,16 +92,16 @@ def main() -> int:
     parser.add_argument("--fmu", type=Path, default=ROOT / "build" / "fmu" / "Vessel.fmu")
     parser.add_argument("--repeat", type=int, default=1, help="runs of each case; the fastest is reported")
     args = parser.parse_args()
+    fmu = args.fmu if args.fmu.exists() else build("Vessel", args.fmu.parent)
     if args.fresh:
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
             db = database(DEFAULT_SHIP, Path(tmp))
             print(f"capytaine database (fresh): {time.perf_counter() - start:.1f} s wall")
-    else:
-        db = database(DEFAULT_SHIP, ROOT / "build" / "cache")
+    else:   # the database the benchmarked FMU bundles
+        db = vessel_from_fmu(fmu)[0]
     print(f"capytaine BEM: {db.bem_seconds:.1f} s for {db.bem_panels} panels, {len(db.omega)} frequencies "
           f"+ ∞, {len(db.direction)} directions")
-    fmu = args.fmu if args.fmu.exists() else build("Vessel", args.fmu.parent)
     print(f"FMU size: {fmu.stat().st_size / 1e6:.2f} MB ({fmu})")
     note = "" if args.duration >= THREE_HOURS else f" (from {args.duration:g} s, extrapolated to 3 h)"
     cases = (("non-linear FK, numba  ", True, True), ("non-linear FK, NumPy  ", True, False),
