@@ -47,6 +47,11 @@ def _segments(n: int, dt: float, segment_duration: float, overlap: float) -> tup
     return nperseg, int(round(overlap * nperseg))
 
 
+def band_mask(frequency: np.ndarray, band: tuple[float, float]) -> np.ndarray:
+    """Which of the frequencies [Hz] lie in ``band`` = (low, high) [Hz], both ends included."""
+    return (frequency >= band[0]) & (frequency <= band[1])
+
+
 def equivalent_averages(n: int, nperseg: int, noverlap: int, window: str = "hann") -> float:
     """Equivalent number of independent averages of a Welch estimate (Welch 1967).
 
@@ -275,8 +280,7 @@ def transfer_function(x: np.ndarray, y: np.ndarray, dt: float, *,
     frequency, pxx = signal.welch(x, **options)
     _, pyy = signal.welch(y, **options)
     _, pxy = signal.csd(x, y, **options)
-    keep = np.ones(len(frequency), dtype=bool) if band is None else \
-        (frequency >= band[0]) & (frequency <= band[1])
+    keep = np.ones(len(frequency), dtype=bool) if band is None else band_mask(frequency, band)
     if not keep.any() or np.any(pxx[keep] <= 0.0) or np.any(pyy[keep] <= 0.0):
         raise ValueError("no frequencies in the band, or x or y has no power there")
     response = pxy[keep] / pxx[keep]
@@ -368,6 +372,8 @@ def detect_snap_loads(time: np.ndarray, tension: np.ndarray, *,
     threshold = (threshold_fraction * static if threshold is None
                  else np.broadcast_to(float(threshold), tension.shape))
     retension = retension_fraction * static
+    min_rate = (5.0 * static if min_rise_rate is None
+                else np.broadcast_to(float(min_rise_rate), tension.shape))
     bad = np.flatnonzero(~((0.0 < threshold) & (threshold < retension)))
     if bad.size:
         raise ValueError(f"need 0 < threshold ({threshold[bad[0]]:g} N) < re-tension level "
@@ -384,7 +390,7 @@ def detect_snap_loads(time: np.ndarray, tension: np.ndarray, *,
         stop = len(time) if following is None else following
         stop = min(stop, int(np.searchsorted(time, time[cross] + peak_window, "right")))
         rate = (tension[cross] - tension[end]) / (time[cross] - time[end])
-        if start > 0 and rate >= (5.0 * static[cross] if min_rise_rate is None else min_rise_rate):
+        if start > 0 and rate >= min_rate[cross]:
             peak = cross + int(np.argmax(tension[cross:stop]))
             events.append(SnapEvent(float(time[start]), float(time[end]),
                                     float(time[cross]), float(rate), float(time[peak]),

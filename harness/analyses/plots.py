@@ -14,7 +14,7 @@ from scipy import signal
 
 from harness.analyses.analysis import SnapEvent, Spectrum, welch_spectrum
 from harness.runs.fmu_runner import Trajectory
-from harness.analyses.report import WAVE_BAND, Report, Spectral, segment_duration
+from harness.analyses.report import WAVE_BAND, Report, Spectral, compensation_heaves, segment_duration
 
 MAX_SNAP_PANELS = 6
 HIGHPASS = 0.05  # Hz, corner of the compensation plot's drift removal
@@ -265,10 +265,10 @@ def compensation(trajectory: Trajectory, window: tuple[float, float] | None, pat
     the three heaves [m, up] against time [s] above 0.05 Hz (zero-phase 2nd-order
     Butterworth high-pass: a lowering's drift taken out), drive limits shaded, and their
     Welch spectra [m²/Hz] over ``window`` (start, end [s]; None: no spectra)."""
-    time, heave = trajectory.time, trajectory["ship.heave"]
-    heaves = {"sheave heave": heave,
-              "tether top end (sheave heave − payout)": heave - trajectory["winch.payout"],
-              "cage heave": trajectory["cage.heave"]}
+    time = trajectory.time
+    labels = {"sheave": "sheave heave", "tether_top": "tether top end (sheave heave − payout)",
+              "cage": "cage heave"}
+    heaves = {labels[name]: values for name, values in compensation_heaves(trajectory).items()}
     dt = float(time[1] - time[0])
     figure = Figure(figsize=(11, 8 if window is not None else 5), layout="constrained")
     panels = figure.subplots(2 if window is not None else 1, 1, squeeze=False)[:, 0]

@@ -27,8 +27,8 @@ The static tensions follow the deployed length L(t) sample by sample (the summar
 them at the start and at the end): the tether hanging still at L(t), without the drag of
 the pay-out itself (a 1 m/s recovery of 1730 m pulls about 10 % above it at the top:
 :func:`models.tether.tether_analytic.lowering_top_tension`); the natural frequencies and
-the round trip 2L/c are given at the start and at the end length (the spectrum plot marks
-the start's; the snap plots mark the echoes 2L/c apart at the length of each snap).
+the round trip 2L/c are given at the start and at the end length (the spectrum plot spans
+each mode from the start's to the end's; the snap plots mark the echoes 2L/c apart at the length of each snap).
 
 When the deployed length drifts over the analysis window (it changes by more than
 ``DRIFT`` m between the window's start and end: a lowering or a recovery), every Welch
@@ -45,7 +45,6 @@ ship motion, the spectral analyses are skipped and ``skipped`` says why.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,7 +52,7 @@ import numpy as np
 from harness.analyses import analysis
 from harness.analyses.analysis import Harmonic, SnapEvent, Spectrum, TransferFunction
 from harness.runs.fmu_runner import Trajectory
-from models.tether.tether_analytic import rod_tip_mass_frequencies
+from models.tether.tether_analytic import rod_tip_mass_frequencies, static_top_tension, wave_speed
 
 WAVE_BAND = (0.1, 0.25)  # Hz, 90 % of the ship-motion variance in the paper
 SEGMENT = 100.0  # s, Welch segment of long runs
@@ -164,7 +163,7 @@ def static_tensions(parameters: dict, deployed_length: np.ndarray) -> dict[str, 
     tether hanging still at that length."""
     length = np.asarray(deployed_length, dtype=float)
     bottom = parameters["cage.weight"] + parameters["rov.weight"]
-    return {"tension.top": bottom + parameters["tether.weight_per_length"] * length,
+    return {"tension.top": static_top_tension(length, parameters["tether.weight_per_length"], bottom),
             "tension.cage": np.full(length.shape, float(bottom))}
 
 
@@ -174,7 +173,7 @@ def rod_modes(parameters: dict, length: float) -> tuple[np.ndarray, float]:
     stiffness, mass = parameters["tether.axial_stiffness"], parameters["tether.mass_per_length"]
     tip_mass = parameters["cage.mass"] + parameters["rov.mass"]
     return (rod_tip_mass_frequencies(length, mass, stiffness, tip_mass),
-            2.0 * length / math.sqrt(stiffness / mass))
+            2.0 * length / wave_speed(stiffness, mass))
 
 
 def spectral_detrend(trajectory: Trajectory, start: float) -> str:
@@ -211,9 +210,18 @@ def band_rms(values: np.ndarray, dt: float, segment: float, detrend: str) -> flo
     """rms [unit of ``values``] of the 0.1-0.25 Hz wave band: the square root of the Welch
     spectrum (``segment`` s segments, each ``detrend``-ed) integrated over the band."""
     spectrum = analysis.welch_spectrum(values, dt, segment_duration=segment, detrend=detrend)
-    band = (spectrum.frequency >= WAVE_BAND[0]) & (spectrum.frequency <= WAVE_BAND[1])
+    band = analysis.band_mask(spectrum.frequency, WAVE_BAND)
     resolution = float(spectrum.frequency[1] - spectrum.frequency[0])
     return float(np.sqrt(np.sum(spectrum.density[band]) * resolution))
+
+
+def compensation_heaves(trajectory: Trajectory) -> dict[str, np.ndarray]:
+    """The heaves [m, up] of a run with a winch that show its compensation, by name:
+    ``"sheave"`` (the sheave heave), ``"tether_top"`` (the tether's top end in the earth
+    frame, sheave heave − payout: the point the compensation holds still) and ``"cage"``."""
+    heave = trajectory["ship.heave"]
+    return {"sheave": heave, "tether_top": heave - trajectory["winch.payout"],
+            "cage": trajectory["cage.heave"]}
 
 
 def winch_analysis(trajectory: Trajectory, start: float, segment: float | None) -> dict:
@@ -226,9 +234,7 @@ def winch_analysis(trajectory: Trajectory, start: float, segment: float | None) 
     ``winch.energy``; regeneration counts negative);
     ``saturated_fraction``: the share of samples with ``winch.saturated``;
     ``wave_band_rms_m``: {"sheave", "tether_top", "cage"} wave-band rms (:func:`band_rms`,
-    from ``start``) of the sheave heave, of the tether's top end in the earth frame
-    (sheave heave − payout: the point the compensation holds still) and of the cage heave,
-    detrended linearly when the deployed length drifts (:func:`spectral_detrend`),
+    from ``start``) of the :func:`compensation_heaves`, detrended linearly when the deployed length drifts (:func:`spectral_detrend`),
     None when the spectra are skipped (``segment`` None); ``compensation_ratio``:
     {"tether_top", "cage"}, those rms over the sheave's (1: no compensation).
     """
@@ -238,12 +244,11 @@ def winch_analysis(trajectory: Trajectory, start: float, segment: float | None) 
         return {"initial": float(values[0]), "final": float(values[-1]),
                 "min": float(values.min()), "max": float(values.max())}
 
-    power = signals["winch.power"]
     result = {
         "payout_m": extent(signals["winch.payout"]),
         "deployed_length_m": extent(signals["tether.deployed_length"]),
         "payout_rate_max_m_per_s": float(np.abs(signals["winch.payout_rate"]).max()),
-        "power_peak_w": float(np.abs(power).max()),
+        "power_peak_w": float(np.abs(signals["winch.power"]).max()),
         "energy_j": float(signals["winch.energy"][-1]),
         "saturated_fraction": float(np.mean(signals["winch.saturated"])),
         "wave_band_rms_m": None, "compensation_ratio": None,
@@ -251,11 +256,9 @@ def winch_analysis(trajectory: Trajectory, start: float, segment: float | None) 
     if segment is not None:
         keep = time >= start
         dt = float(time[1] - time[0])
-        sheave = signals["ship.heave"][keep]
         detrend = spectral_detrend(trajectory, start)
-        rms = {"sheave": band_rms(sheave, dt, segment, detrend),
-               "tether_top": band_rms(sheave - signals["winch.payout"][keep], dt, segment, detrend),
-               "cage": band_rms(signals["cage.heave"][keep], dt, segment, detrend)}
+        rms = {name: band_rms(values[keep], dt, segment, detrend)
+               for name, values in compensation_heaves(trajectory).items()}
         result["wave_band_rms_m"] = rms
         result["compensation_ratio"] = {name: rms[name] / rms["sheave"]
                                         for name in ("tether_top", "cage")}

@@ -168,10 +168,10 @@ def _check_band_power(scenario: Scenario, heave: np.ndarray, step: float, segmen
                       whose: str):
     """The sheave heave's Welch spectrum over the window; ScenarioError if it has no
     power somewhere in the wave band (the transfer function divides by it)."""
-    from harness.analyses.analysis import welch_spectrum
+    from harness.analyses.analysis import band_mask, welch_spectrum
     from harness.analyses.report import WAVE_BAND
     spectrum = welch_spectrum(heave, step, segment_duration=segment)
-    band = (spectrum.frequency >= WAVE_BAND[0]) & (spectrum.frequency <= WAVE_BAND[1])
+    band = band_mask(spectrum.frequency, WAVE_BAND)
     if np.any(spectrum.density[band] <= 0.0):
         raise scenario.error("[input]", (
             f"the sheave heave (input.kind = {scenario.values['input.kind']!r}) has no power "
