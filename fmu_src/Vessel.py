@@ -61,7 +61,7 @@ class Vessel(Fmi2Slave):
         self.members = hull_members(folder)
         self.model = VesselModel(self.database, defaults, members=self.members)
         self._initialising = False
-        self._initial: tuple[tuple, VesselModel] | None = None   # (settings, model) of initialisation mode
+        self._initial: tuple[tuple, VesselModel | ModelInputError] | None = None   # (settings, outcome)
         for index, (name, unit) in enumerate(_DOFS):
             self.output(f"motion.{name}", Real, lambda i=index: float(self.current.pose[i]), unit,
                         f"{name.capitalize()} of G from its design position (earth axes, z up; static "
@@ -84,36 +84,32 @@ class Vessel(Fmi2Slave):
         fmi2ExitInitializationMode will start from (module docstring), else the running one."""
         if not self._initialising:
             return self.model
-        settings = self._settings()
+        initial = self._initial_model()
+        return self.model if isinstance(initial, ModelInputError) else initial
+
+    def _initial_model(self) -> VesselModel | ModelInputError:
+        """The model of the parameters and the tether tension (N) set so far, in equilibrium
+        under that tension, or the error that building it raised; built again only when
+        they change (an error is remembered too: not built again at every read)."""
+        settings = repr(sorted(self.values.items())), self.inputs[0]
         if self._initial is None or self._initial[0] != settings:
             try:
-                model = self._built(settings[1])
-            except ModelInputError:
-                model = None       # remembered too: not built again at every read
-            self._initial = settings, model
-        return self._initial[1] or self.model
-
-    def _settings(self) -> tuple[str, float]:
-        """What the initial model depends on: the parameters set and the tether tension (N)."""
-        return repr(sorted(self.values.items())), self.inputs[0]
-
-    def _built(self, tension: float) -> VesselModel:
-        """The model of the parameters set, in equilibrium under ``tension`` (N); ModelInputError."""
-        if not math.isfinite(tension):
-            raise InputError("aframe.tether_tension", f"initial tension is {tension!r}")
-        return VesselModel(self.database, VesselParameters(**self.values), tension, self.members)
+                if not math.isfinite(settings[1]):
+                    raise InputError("aframe.tether_tension", f"initial tension is {settings[1]!r}")
+                outcome = VesselModel(self.database, VesselParameters(**self.values), settings[1], self.members)
+            except ModelInputError as err:
+                outcome = err
+            self._initial = settings, outcome
+        return self._initial[1]
 
     def enter_initialization_mode(self):
         self._initialising = True
 
     def exit_initialization_mode(self):
-        initial, self._initial, self._initialising = self._initial, None, False
-        settings = self._settings()
-        try:
-            reuse = initial is not None and initial[0] == settings and initial[1] is not None
-            self.model = initial[1] if reuse else self._built(settings[1])
-        except ModelInputError as err:
-            self.fail(err.name, err.problem)
+        initial, self._initial, self._initialising = self._initial_model(), None, False
+        if isinstance(initial, ModelInputError):
+            self.fail(initial.name, initial.problem)
+        self.model = initial
         if self.model.nonlinear is not None:
             self.log(f"{self.instance_name}: non-linear Froude-Krylov by {self.model.nonlinear.method}")
         return True

@@ -18,7 +18,7 @@ Right-hand side at (t, y):
   moves with Ż = −v_s, Z̈ = −a_s;
 * the tether's nodal forces F⁰ (elastic, tension-only, Kelvin-Voigt, the exact Galerkin
   drag on the absolute velocity, cage drag, weights) are the kernel's
-  (:func:`~models.tether.tether_kernel.assemble`, with no frame-inertia load);
+  (:func:`~models.tether.tether_kernel.refresh_forces` with Z̈ = 0: no frame-inertia load);
 * the tension on the vessel is the top node's reaction T = F⁰₀ + m₀·a_s (the force the
   tether exerts on the sheave, + down: what ``TetherCageModel.top_tension`` outputs), with
   m₀ the top node's lumped mass; it enters the vessel's equations as the pull at the
@@ -137,7 +137,7 @@ class MonolithicReference:
         self._node_mass = tether.mdiag[1:].copy()
         self._u, self._v = tether.u.copy(), np.zeros(self._n + 1)
         self._force, self._tens = np.zeros(self._n + 1), np.zeros(self._n)
-        self._tangents = np.zeros((4, self._n + 1))
+        self._state, self._work = np.zeros_like(tether.st), np.zeros_like(tether.wk)   # no wake in contact
         self._static_cage = float(tether.static_displacement[-1])
         self.evaluations = 0
 
@@ -154,9 +154,9 @@ class MonolithicReference:
     def _tether_forces(self, sheave_velocity: float) -> float:
         """F⁰ into ``_force`` (N, + down) for the tether state in ``_u``, ``_v`` and the
         sheave rising at ``sheave_velocity`` (m/s); returns F⁰₀."""
-        p, kd, ko, cd, co = self.tether.prm, *self._tangents
-        K.assemble(self._u, self._v, -sheave_velocity, self.tether.fext, self.tether.el, p[K.P_C_DOWN],
-                   p[K.P_C_UP], 0.0, 0, self._force, kd, ko[:-1], cd, co[:-1], self._tens)
+        tether = self.tether
+        K.refresh_forces(-sheave_velocity, 0.0, self._u, self._v, tether.el, tether.fext, tether.mdiag, tether.moff,
+                         tether.prm, self._state, self._force, self._tens, self._work)
         return float(self._force[0])
 
     def evaluate(self, t: float, y: np.ndarray) -> tuple[np.ndarray, float, float]:

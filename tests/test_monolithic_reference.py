@@ -10,22 +10,13 @@ import numpy as np
 import pytest
 
 from benchmarks.master_errors import MASTERS, error_table
-from conftest import STATIC_TENSION, WAVES, built_fmu
+from conftest import STATIC_TENSION, WAVES
 from models.errors import ParameterError
 from harness.runs.reference import monolithic_reference, vessel_from_fmu
 from models.monolithic_reference import LINEAR, MonolithicReference
 from models.parameter_fields import with_structured_names
 from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
-
-
-@pytest.fixture(scope="module")
-def vessel_fmu_path():
-    return built_fmu("Vessel")
-
-
-def reference(fmu, vessel_values: dict, tether_values: dict | None = None) -> MonolithicReference:
-    return monolithic_reference(fmu, vessel_values, tether_values)
 
 
 def first_harmonic(time, series, phasors):
@@ -74,20 +65,20 @@ def frequency_response(model: MonolithicReference, omega: float) -> tuple[comple
     return heave, -stiffness * heave
 
 
-def test_out_of_scope_parameters_are_refused_by_name(vessel_fmu_path):
-    db, params, members = vessel_from_fmu(vessel_fmu_path, {"hydro.nonlinear": True})
+def test_out_of_scope_parameters_are_refused_by_name(vessel_fmu):
+    db, params, members = vessel_from_fmu(vessel_fmu, {"hydro.nonlinear": True})
     with pytest.raises(ParameterError, match="hydro.nonlinear"):
         MonolithicReference(db, params, TetherCageParameters(wake_enabled=False), members)
     with pytest.raises(ParameterError, match="wake.enabled"):
         MonolithicReference(db, with_structured_names(params, LINEAR), TetherCageParameters(), members)
 
 
-def test_calm_water_stays_in_the_static_state(vessel_fmu_path):
+def test_calm_water_stays_in_the_static_state(vessel_fmu):
     """Calm water: the start is the static closed form, T = W_CG + W·L = 87 142 N
     (to 1e-12), its right-hand side vanishes (the vessel floats in equilibrium under that
     pull, the tether hangs still), and 20 s later nothing has moved: tension within
     1e-6 N, sheave within 1e-9 m."""
-    model = reference(vessel_fmu_path, {"wave.kind": 0})
+    model = monolithic_reference(vessel_fmu, {"wave.kind": 0})
     rates, tension, _ = model.evaluate(0.0, model.initial_state)
     assert tension == pytest.approx(STATIC_TENSION, rel=1e-12)
     assert np.max(np.abs(rates)) < 1e-9
@@ -99,9 +90,9 @@ def test_calm_water_stays_in_the_static_state(vessel_fmu_path):
 
 
 @pytest.fixture(scope="module")
-def wave_start(vessel_fmu_path):
+def wave_start(vessel_fmu):
     """10 s of the WAVES case (waves starting at full height) sampled every 2 ms."""
-    model = reference(vessel_fmu_path, WAVES)
+    model = monolithic_reference(vessel_fmu, WAVES)
     return model, model.run(10.0, 0.002)
 
 
@@ -135,14 +126,14 @@ def test_tether_half_equals_tethercage_driven_by_the_sheave_motion(wave_start):
     assert np.all(tension[:-1] > 2.3 * tension[1:]) and np.all(cage[:-1] > 3.0 * cage[1:])
 
 
-def test_tolerance_convergence(vessel_fmu_path, wave_start):
+def test_tolerance_convergence(vessel_fmu, wave_start):
     """The default tolerance (rtol 1e-6) against 1e-7 and 1e-8 over the first 5 s (the
     start transient, the waves at full height from t = 0: the hardest part): the
     difference falls with the tolerance (measured ×17 per decade) and the default is
     within 1e-5 of max|T − T₀| of the tightest (measured 6.8e-7; 1.4e-6 over 20 s)."""
     _, run = wave_start
     dynamic = np.max(np.abs(run.tension - run.static_tension))
-    tight = {rtol: reference(vessel_fmu_path, WAVES).run(5.0, 0.01, rtol=rtol, atol=rtol * 1e-2)
+    tight = {rtol: monolithic_reference(vessel_fmu, WAVES).run(5.0, 0.01, rtol=rtol, atol=rtol * 1e-2)
              for rtol in (1e-7, 1e-8)}
     default = run.tension[:2501:5]
     d_default = np.max(np.abs(default - tight[1e-8].tension)) / dynamic
@@ -152,15 +143,15 @@ def test_tolerance_convergence(vessel_fmu_path, wave_start):
     assert d_default < 1e-5 and d_tighter < 0.3 * d_default
 
 
-def test_small_wave_response_equals_the_frequency_domain_solution(vessel_fmu_path):
+def test_small_wave_response_equals_the_frequency_domain_solution(vessel_fmu):
     """No drag (cage and tether), Kelvin-Voigt damping ζ = 5 % on the tether, 0.2 m
     8 s head waves ramped in over 24 s: the first harmonic of sheave heave and top tension
     over 48–64 s equal the frequency-domain solution of the combined linear system
     (:func:`frequency_response`) within 0.1 % in amplitude and phase (complex difference;
     measured 1e-5 to 1e-4)."""
     values = {**WAVES, "wave.height": 0.2, "wave.ramp": 24.0}
-    model = reference(vessel_fmu_path, values, {"tether.drag_coefficient": 0.0, "cage.drag": 0.0,
-                                                "tether.damping_ratio": 0.05})
+    model = monolithic_reference(vessel_fmu, values, {"tether.drag_coefficient": 0.0, "cage.drag": 0.0,
+                                                           "tether.damping_ratio": 0.05})
     run = model.run(64.0, 0.02)
     heave, tension = frequency_response(model, float(model.vessel.waves.omega[0]))
     window = run.time >= 48.0 - 1e-9
@@ -181,10 +172,10 @@ FINE_TETHER = {"solver.max_step": 0.001}
 
 
 @pytest.fixture(scope="module")
-def master_table(vessel_fmu_path):
-    model = reference(vessel_fmu_path, WAVES)
+def master_table(vessel_fmu, tethercage_fmu):
+    model = monolithic_reference(vessel_fmu, WAVES)
     run = model.run(MASTER_DURATION, 0.01)
-    return error_table(run, vessel_fmu_path, built_fmu("TetherCage"), MASTER_DURATION, MASTER_STEPS,
+    return error_table(run, vessel_fmu, tethercage_fmu, MASTER_DURATION, MASTER_STEPS,
                        tether_values=FINE_TETHER)
 
 
