@@ -36,6 +36,9 @@ from models.tether.tether_params import TetherCageParameters
 
 _HEAVE, _VELOCITY, _ACCELERATION = range(3)
 _PAYOUT, _PAYOUT_RATE = range(2)
+# the Real outputs in the order of TetherCageModel.real_outputs (one output_block)
+_REAL_BLOCK = ["tension.top", "tension.cage", "cage.depth", "cage.heave", "cage.heave_velocity",
+               "cage.heave_acceleration"]
 _isfinite = math.isfinite
 
 WARNING_CATEGORY = "logStatusWarning"
@@ -82,8 +85,7 @@ class TetherCage(Fmi2Slave):
                                 "(should stay 0; if not, make solver.max_step smaller)")
         # the outputs of each type from one call of the model (fmi2Get*, every step)
         self._outputs_from_step = False
-        self.output_block(Real, ["tension.top", "tension.cage", "cage.depth", "cage.heave", "cage.heave_velocity",
-                                 "cage.heave_acceleration"], self._real_outputs)
+        self.output_block(Real, _REAL_BLOCK, self._real_outputs)
         self.output_block(Integer, ["snap.count", "solver.newton_failures"], lambda: self.model.integer_outputs())
         self.output_block(Boolean, ["tether.slack"], lambda: [self.model.slack])
         # registered after the older variables, whose value references so stay what they were
@@ -102,8 +104,7 @@ class TetherCage(Fmi2Slave):
                    "Pay-out rate (+ pays out), held over the step; winch.payout re-synchronises the length")
         self.output("tether.deployed_length", Real, lambda: self.model.deployed_length, "m",
                     "Unstretched tether deployed now: tether.length plus the pay-out")
-        self.output_block(Real, ["tension.top", "tension.cage", "cage.depth", "cage.heave", "cage.heave_velocity",
-                                 "cage.heave_acceleration", "tether.deployed_length"],
+        self.output_block(Real, _REAL_BLOCK + ["tether.deployed_length"],
                           lambda: self._real_outputs() + [self.model.deployed_length])
 
     def exit_initialization_mode(self):

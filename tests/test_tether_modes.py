@@ -2,12 +2,12 @@
 import numpy as np
 import pytest
 
-from harness.analyses.analysis import echo_times, spectral_peaks, welch_spectrum
+from harness.analyses.analysis import echo_times
 from harness.calibration.estimates import wave_speed_from_echoes
-from models.tether.tether_analytic import rod_tip_mass_frequencies, wave_speed
+from models.tether.tether_analytic import wave_speed
 from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
-from tether_drive import drive, velocity_pulse
+from tether_drive import drive, pulse_mode_frequencies, velocity_pulse
 
 
 def undamped(length: float, **kw) -> TetherCageParameters:
@@ -21,11 +21,7 @@ def undamped(length: float, **kw) -> TetherCageParameters:
 @pytest.mark.parametrize("length, step", [(1730.0, 0.01), (975.0, 0.005)])
 def test_first_four_natural_frequencies_match_rod_with_tip_mass(length, step):
     p = undamped(length, max_step=step)
-    out = drive(TetherCageModel(p), velocity_pulse(400.0, step, peak_velocity=0.01, width=0.02))
-    spectrum = welch_spectrum(out["top_tension"], step, segment_duration=200.0)
-    expected = rod_tip_mass_frequencies(length, p.mass_per_length, p.axial_stiffness, p.cage_mass, 4)
-    peaks = spectral_peaks(spectrum, f_min=0.5 * expected[0], f_max=1.1 * expected[-1], prominence=2.0)
-    found = np.array([peaks[np.argmin(np.abs(peaks - f))] for f in expected])
+    found, expected = pulse_mode_frequencies(TetherCageModel(p), p, length, step)
     assert found == pytest.approx(expected, rel=0.01)
 
 

@@ -16,14 +16,12 @@ import numpy as np
 import pytest
 
 from conftest import run_in_fresh_host
-from harness.analyses.analysis import spectral_peaks, welch_spectrum
 from models.errors import InputError
 from models.tether import tether_kernel as K
-from models.tether.tether_analytic import (lowering_top_tension, rod_tip_mass_frequencies, static_cage_depth,
-                                           static_top_tension)
+from models.tether.tether_analytic import lowering_top_tension, static_cage_depth, static_top_tension
 from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
-from tether_drive import drive, ramped_sine, velocity_pulse
+from tether_drive import pulse_mode_frequencies, ramped_sine
 
 DT = 0.01
 
@@ -134,11 +132,7 @@ def test_natural_frequencies_follow_the_rod_with_tip_mass_at_the_new_length():
     paid_out(model, smooth_rate(2.0, 0.0, 210.0, 10.0), 215.0)
     length = model.deployed_length
     assert length == pytest.approx(1730.0, abs=1e-9)
-    out = drive(model, velocity_pulse(400.0, DT, peak_velocity=0.01, width=0.02))
-    spectrum = welch_spectrum(out["top_tension"], DT, segment_duration=200.0)
-    expected = rod_tip_mass_frequencies(length, p.mass_per_length, p.axial_stiffness, p.cage_mass, 4)
-    peaks = spectral_peaks(spectrum, f_min=0.5 * expected[0], f_max=1.1 * expected[-1], prominence=2.0)
-    found = np.array([peaks[np.argmin(np.abs(peaks - f))] for f in expected])
+    found, expected = pulse_mode_frequencies(model, p, length, DT)
     assert found == pytest.approx(expected, rel=0.01)
 
 
