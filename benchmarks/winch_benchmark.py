@@ -33,9 +33,9 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import math
-import shutil
 import sys
 import time
+from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
@@ -43,9 +43,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from fmpy import extract, read_model_description  # noqa: E402
-
+from fmu_src.interface import WINCH_REAL_OUT, WINCH_SATURATED  # noqa: E402
 from harness.runs.fmi_slave import Slave  # noqa: E402
+from harness.runs.fmu_runner import DEFAULT_WINCH_FMU, FmuSession  # noqa: E402
 from models.winch.winch_model import INPUT_NAMES  # noqa: E402
 from models.parameter_fields import with_structured_names  # noqa: E402
 from models.winch.winch_params import SPEED, SPEED_AHC, WinchParameters  # noqa: E402
@@ -63,7 +63,6 @@ CASES = {
     "mode 2 power limited": {"winch.mode": SPEED_AHC, "winch.max_power": 120e3},
 }
 """Case → FMU parameter values (structured names)."""
-OUTPUTS = ("winch.payout", "winch.payout_rate", "winch.power", "winch.energy")
 
 
 def input_rows(steps: int, mode: int) -> list[list[float]]:
@@ -95,31 +94,26 @@ def model_parameters(values: dict) -> WinchParameters:
 
 
 class FmuCase:
-    """One unpacked Winch FMU: fresh initialised instances of a case (harness.runs.fmi_slave.Slave,
-    as the harness's hosts drive it)."""
+    """One Winch FMU under ``label``, extracted once (``session``:
+    harness.runs.fmu_runner.FmuSession, entered): fresh initialised instances of a case
+    (harness.runs.fmi_slave.Slave, as the harness's hosts drive it)."""
 
-    def __init__(self, label: str, path: Path):
-        self.label, self.path, self.description = label, path, read_model_description(str(path))
-        self.folder = extract(str(path))
-        self.count = 0
+    def __init__(self, label: str, session: FmuSession):
+        self.label, self.session = label, session
 
     def instance(self, params: dict, first: list[float]) -> Slave:
-        self.count += 1
-        slave = Slave(self.path, f"bench{self.count}", unzip_dir=self.folder, description=self.description)
+        slave = self.session.slave()
         slave.initialise(params, dict(zip(INPUT_NAMES, first)))
         return slave
 
     @staticmethod
     def loop(slave: Slave, rows: list[list[float]]) -> None:
-        fmu, vin, vout, vsat = slave.fmu, slave.vr(INPUT_NAMES), slave.vr(OUTPUTS), slave.vr(["winch.saturated"])
+        fmu, vin, vout, vsat = slave.fmu, slave.vr(INPUT_NAMES), slave.vr(WINCH_REAL_OUT), slave.vr([WINCH_SATURATED])
         for k, row in enumerate(rows):
             fmu.setReal(vin, row)
             fmu.doStep(k * DT, DT)
             fmu.getReal(vout)
             fmu.getBoolean(vsat)
-
-    def close(self) -> None:
-        shutil.rmtree(self.folder, ignore_errors=True)
 
 
 def clocks() -> np.ndarray:
@@ -166,28 +160,33 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     module = load_model_module(args.model)
     specs = [s.split("=", 1) if "=" in s else [Path(s).stem, s] for s in args.fmu] \
-        or [["Winch", str(ROOT / "build" / "fmu" / "Winch.fmu")]]
-    fmus = [FmuCase(label, Path(path)) for label, path in specs]
-    rows = {case: input_rows(args.steps, params["winch.mode"]) for case, params in CASES.items()}
-    print(f"model: {args.model or 'models/winch/winch_model.py'}; {args.steps} steps of {DT * 1e3:g} ms, "
-          f"best of {args.repeat}")
+        or [["Winch", str(DEFAULT_WINCH_FMU)]]
+    with ExitStack() as stack:
+        fmus = [FmuCase(label, stack.enter_context(FmuSession(path, inputs=INPUT_NAMES))) for label, path in specs]
+        timings = _time_cases(module, fmus, args.steps, args.repeat, args.model)
+    print(f"{'case':22s} {'timed':28s} {'us/step wall':>13s} {'CPU':>7s}")
+    for (case, label), (wall, cpu) in timings.items():
+        print(f"{case:22s} {label:28s} {wall / args.steps * 1e6:13.1f} {cpu / args.steps * 1e6:7.1f}")
+    return 0
+
+
+def _time_cases(module, fmus: list[FmuCase], steps: int, repeat: int, model: Path | None) -> dict:
+    """Best (wall, CPU) time [s] of each case by (case, what was timed), after printing the
+    first instance's set-up time of each FMU."""
+    rows = {case: input_rows(steps, params["winch.mode"]) for case, params in CASES.items()}
+    print(f"model: {model or 'models/winch/winch_model.py'}; {steps} steps of {DT * 1e3:g} ms, best of {repeat}")
     for fmu in fmus:
         setup, times = time_fmu(fmu, CASES["mode 2 saturated"], rows["mode 2 saturated"][:1])
         print(f"{fmu.label}: first instance, instantiate to first step {setup + times[0]:.2f} s")
     time_model(module, CASES["mode 1"], rows["mode 1"][:10])    # compile or load the kernel
     best = {}
-    for _ in range(args.repeat):
+    for _ in range(repeat):
         for case, params in CASES.items():
             timings = [("WinchModel.step", time_model(module, params, rows[case]))]
             timings += [(f"{fmu.label} via fmpy", time_fmu(fmu, params, rows[case])[1]) for fmu in fmus]
             for label, times in timings:
                 best[case, label] = np.minimum(best.get((case, label), np.inf), times)
-    print(f"{'case':22s} {'timed':28s} {'us/step wall':>13s} {'CPU':>7s}")
-    for (case, label), (wall, cpu) in best.items():
-        print(f"{case:22s} {label:28s} {wall / args.steps * 1e6:13.1f} {cpu / args.steps * 1e6:7.1f}")
-    for fmu in fmus:
-        fmu.close()
-    return 0
+    return best
 
 
 if __name__ == "__main__":

@@ -57,6 +57,8 @@ PORTS = {"TetherCage": (TENSION_OUT, TETHER_SHIP[1], TETHER_SHIP[0]),
 # Winch.fmu's drum port (force, velocity, position) and the sheave heave it measures
 WINCH_PORT = (WINCH_TENSION_IN, PAYOUT[1], PAYOUT[0])
 WINCH_SHEAVE = SHEAVE[0]
+# port: the names of its force, velocity and displacement groups (after "<port>.")
+GROUP_NAMES = {"sheave": ("tension", "heave_velocity", "heave"), "drum": ("line_pull", "rope_speed", "payout")}
 
 
 @dataclass(frozen=True)
@@ -86,8 +88,11 @@ def model_description(fmu_name: str) -> str:
     tension and the sheave's heave velocity) and heave; Winch's drum port (line pull and
     rope speed), its pay-out and the sheave heave it measures."""
     port, (force, velocity, position) = ("drum", WINCH_PORT) if fmu_name == "Winch" else ("sheave", PORTS[fmu_name])
-    measured = (f'\n    <LinearDisplacement name="sheave.heave">\n      <Variable ref="{WINCH_SHEAVE}" unit="m"/>\n'
-                f'    </LinearDisplacement>') if fmu_name == "Winch" else ""
+    force_name, velocity_name, position_name = GROUP_NAMES[port]
+    displacements = [(f"{port}.{position_name}", position)] + ([("sheave.heave", WINCH_SHEAVE)]
+                                                              if fmu_name == "Winch" else [])
+    displacement = "\n".join(f'    <LinearDisplacement name="{name}">\n      <Variable ref="{ref}" unit="m"/>\n'
+                             f'    </LinearDisplacement>' for name, ref in displacements)
     units = "\n".join(f'    <Unit name="{name}">\n      <BaseUnit kg="{kg}" m="{m}" s="{s}"/>\n    </Unit>'
                       for name, (kg, m, s) in UNITS.items())
     return f"""<?xml version="1.0" encoding="utf-8"?>
@@ -97,16 +102,14 @@ def model_description(fmu_name: str) -> str:
   </UnitDefinitions>
   <VariableGroups>
     <LinearMechanicalPort name="{port}">
-      <Force name="{port}.{"tension" if port == "sheave" else "line_pull"}">
+      <Force name="{port}.{force_name}">
         <Variable ref="{force}" unit="N"/>
       </Force>
-      <LinearVelocity name="{port}.{"heave_velocity" if port == "sheave" else "rope_speed"}">
+      <LinearVelocity name="{port}.{velocity_name}">
         <Variable ref="{velocity}" unit="m/s"/>
       </LinearVelocity>
     </LinearMechanicalPort>
-    <LinearDisplacement name="{port}.{"heave" if port == "sheave" else "payout"}">
-      <Variable ref="{position}" unit="m"/>
-    </LinearDisplacement>{measured}
+{displacement}
   </VariableGroups>
 </OspModelDescription>
 """

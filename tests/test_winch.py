@@ -10,18 +10,15 @@ a slew-rate-limited and of a clipped sinusoid; T*v/eta. Run time about 15 s.
 from __future__ import annotations
 
 import math
-import shutil
 import xml.etree.ElementTree as ET
 import zipfile
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 
 from harness.compliance import CHECKS
 from harness.runs.coupling import WINCH_REAL_OUT as OUTPUTS
-from harness.runs.fmi_slave import FmuLog, set_by_name
+from harness.runs.fmu_runner import FmuSession
 from models.errors import InputError, ParameterError
 from models.parameter_fields import with_structured_names
 from models.winch.winch_analytic import (acceleration_limited_amplitude, clipped_sine_fraction, payout_response,
@@ -374,32 +371,23 @@ def test_non_finite_input_is_named(index):
 
 # ---------------------------------------------------------------------- FMU
 @pytest.fixture(scope="module")
-def unpacked(winch_fmu):
-    description = read_model_description(str(winch_fmu))
-    folder = extract(str(winch_fmu))
-    yield description, folder, {v.name: v for v in description.modelVariables}
-    shutil.rmtree(folder, ignore_errors=True)
+def session(winch_fmu):
+    """Winch.fmu extracted once for the module's instances."""
+    with FmuSession(winch_fmu, inputs=INPUT_NAMES) as extracted:
+        yield extracted
 
 
-def start(unpacked, params: dict, name: str = "winch", inputs=None):
-    """An instance in initialisation mode with ``params`` and the Real ``inputs`` (a row
-    in INPUT_NAMES order) set, and its log (a failed instance is never freed:
-    fmi_slave.release)."""
-    description, folder, variables = unpacked
-    log = FmuLog()
-    slave = FMU2Slave(guid=description.guid, unzipDirectory=folder,
-                      modelIdentifier=description.coSimulation.modelIdentifier, instanceName=name)
-    slave.instantiate(callbacks=log.callbacks, loggingOn=True)
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    set_by_name(slave, variables, params)
-    if inputs is not None:
-        slave.setReal([variables[n].valueReference for n in INPUT_NAMES], list(inputs))
-    return slave, log
+def start(session, params: dict, name: str = "winch", inputs=None):
+    """An instance (fmpy's FMU2Slave) in initialisation mode with ``params`` and the Real
+    ``inputs`` (a row in INPUT_NAMES order) set, and its log (a failed instance is never
+    freed: fmi_slave.release)."""
+    slave = session.slave(name)
+    slave.enter_initialisation(params, None if inputs is None else dict(zip(INPUT_NAMES, inputs)))
+    return slave.fmu, slave.log
 
 
-def fmu_steps(unpacked, slave, rows: np.ndarray, first: int = 0) -> np.ndarray:
-    variables = unpacked[2]
+def fmu_steps(session, slave, rows: np.ndarray, first: int = 0) -> np.ndarray:
+    variables = session.variables
     vin = [variables[n].valueReference for n in INPUT_NAMES]
     vout = [variables[n].valueReference for n in OUTPUTS]
     vsat = [variables["winch.saturated"].valueReference]
@@ -425,7 +413,7 @@ def test_model_description_declares_the_interface_with_units(winch_fmu):
     assert root.find("DefaultExperiment").get("stepSize") == "0.01"
 
 
-def test_fmu_equals_the_model_and_its_state_continues_bit_for_bit(unpacked):
+def test_fmu_equals_the_model_and_its_state_continues_bit_for_bit(session):
     """A saturating AHC run (4 m, 0.15 Hz, a speed programme): the FMU's outputs equal
     the model's; from a saved state, a rollback and a deserialised copy in a new instance
     continue exactly as the first run did."""
@@ -434,35 +422,35 @@ def test_fmu_equals_the_model_and_its_state_continues_bit_for_bit(unpacked):
     time = DT * np.arange(steps)
     rows = inputs_table(steps, speed=lambda t: np.where(t < 6.0, 0.8, -0.5), motion=sheave(4.0, 0.15, time))
     reference = run(WinchParameters(mode=SPEED_AHC), rows)
-    slave, log = start(unpacked, params, inputs=rows[0])
+    slave, log = start(session, params, inputs=rows[0])
     slave.exitInitializationMode()
-    first = fmu_steps(unpacked, slave, rows[:split])
+    first = fmu_steps(session, slave, rows[:split])
     state = slave.getFMUstate()
     blob = slave.serializeFMUstate(state)
-    rest = fmu_steps(unpacked, slave, rows[split:], split)
+    rest = fmu_steps(session, slave, rows[split:], split)
     outputs = np.vstack([first, rest])
     model_out = np.column_stack([reference[k] for k in ("payout", "speed", "power", "energy", "saturated")])
     assert np.array_equal(outputs, model_out)
     assert outputs[:, 4].any()
     slave.setFMUstate(state)
-    assert np.array_equal(fmu_steps(unpacked, slave, rows[split:], split), rest)
+    assert np.array_equal(fmu_steps(session, slave, rows[split:], split), rest)
     slave.freeFMUstate(state)
     slave.terminate()
     slave.freeInstance()
-    other, _ = start(unpacked, params, "other", inputs=rows[0])
+    other, _ = start(session, params, "other", inputs=rows[0])
     other.exitInitializationMode()
     restored = other.deSerializeFMUstate(blob)
     other.setFMUstate(restored)
     other.freeFMUstate(restored)
-    assert np.array_equal(fmu_steps(unpacked, other, rows[split:], split), rest)
+    assert np.array_equal(fmu_steps(session, other, rows[split:], split), rest)
     other.terminate()
     other.freeInstance()
 
 
 @pytest.mark.parametrize("name, value", [("winch.max_speed", 0.0), ("winch.mode", 4),
                                          ("winch.drum_radius", -1.0)])
-def test_fmu_bad_parameter_fails_initialisation_naming_it(unpacked, name, value):
-    slave, log = start(unpacked, {name: value}, "bad")
+def test_fmu_bad_parameter_fails_initialisation_naming_it(session, name, value):
+    slave, log = start(session, {name: value}, "bad")
     with pytest.raises(FMICallException) as err:
         slave.exitInitializationMode()
     assert err.value.status == 3
@@ -470,11 +458,11 @@ def test_fmu_bad_parameter_fails_initialisation_naming_it(unpacked, name, value)
 
 
 @pytest.mark.parametrize("name", ["aframe.heave", "tension.top", "winch.speed_command"])
-def test_fmu_non_finite_input_fails_the_step_naming_it(unpacked, name):
-    slave, log = start(unpacked, {}, "nan")
+def test_fmu_non_finite_input_fails_the_step_naming_it(session, name):
+    slave, log = start(session, {}, "nan")
     slave.exitInitializationMode()
-    fmu_steps(unpacked, slave, inputs_table(3))
-    slave.setReal([unpacked[2][name].valueReference], [float("nan")])
+    fmu_steps(session, slave, inputs_table(3))
+    slave.setReal([session.variables[name].valueReference], [float("nan")])
     with pytest.raises(FMICallException) as err:
         slave.doStep(3 * DT, DT)
     assert err.value.status == 3

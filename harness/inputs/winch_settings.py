@@ -67,7 +67,8 @@ FMU_NAMES: dict[str, str] = {
      else SECTION + f.metadata["name"]): f.metadata["name"] for f in fields(PARAMETER_TYPE)}
 """Scenario key → Winch.fmu parameter name: ``winch.*`` as is, the others prefixed
 ``winch.`` (``winch.ahc.gain`` → ``ahc.gain``)."""
-_KEYS = {name: key for key, name in FMU_NAMES.items()}
+SCENARIO_KEYS: dict[str, str] = {name: key for key, name in FMU_NAMES.items()}
+"""Winch.fmu parameter name → scenario key (the inverse of :data:`FMU_NAMES`)."""
 
 
 def _settings() -> dict[str, Setting]:
@@ -76,7 +77,7 @@ def _settings() -> dict[str, Setting]:
     settings = {}
     for f in fields(PARAMETER_TYPE):
         meta = f.metadata
-        key = _KEYS[meta["name"]]
+        key = SCENARIO_KEYS[meta["name"]]
         settings[key] = Setting(
             str(f.type), None, meta["unit"], meta["description"],
             unset="no winch (a [winch] section must set it)" if key == MODE else
@@ -172,7 +173,7 @@ def check_winch(scenario: ScenarioBase) -> None:
     try:
         with_structured_names(PARAMETER_TYPE(), fmu_parameters(values)).validate()
     except ParameterError as err:
-        raise scenario.error(_KEYS.get(err.name, err.name), err.problem) from None
+        raise scenario.error(SCENARIO_KEYS.get(err.name, err.name), err.problem) from None
     _check_programme(scenario)
 
 

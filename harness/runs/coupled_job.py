@@ -52,21 +52,19 @@ package names of its own (fmu_src/bundle.py), never the project's ``models``.
 
 from __future__ import annotations
 
-import errno
 import time as clock
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
-from fmpy import read_model_description
 
 from harness.runs import coupling
 from harness.analyses import plots as plot
 from harness.analyses.analysis import welch_spectrum
 from harness.inputs.coupled_scenario import VESSEL, CoupledScenario, load_coupled_scenario
-from harness.inputs.winch_settings import FMU_NAMES as WINCH_KEYS
-from harness.runs.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, DEFAULT_WINCH_FMU, Trajectory
+from harness.inputs.winch_settings import SCENARIO_KEYS as WINCH_KEYS
+from harness.runs.fmu_runner import DEFAULT_FMU, DEFAULT_VESSEL_FMU, DEFAULT_WINCH_FMU, FmuSession, Trajectory
 from harness.analyses.report import MIN_SEGMENT, segment_duration, static_tensions, winch_analysis
 from harness.runs.results import write_run_folder
 from harness.inputs.scenario import ScenarioError
@@ -206,18 +204,12 @@ def winch_figures(run: coupling.CoupledRun, trajectory: Trajectory, folder: Path
             plot.compensation(trajectory, window, folder / "compensation.png")]
 
 
-def _variables(fmu: Path) -> dict:
-    if not fmu.is_file():
-        raise FileNotFoundError(errno.ENOENT, "FMU not found (build it with './build.sh fmus')", str(fmu))
-    return {v.name: v for v in read_model_description(str(fmu)).modelVariables}
-
-
 def _check_fmus(scenario: CoupledScenario, fmus: Mapping[str, Path]) -> dict[str, str]:
     """Units of the run's signals (:func:`time_series`); ScenarioError for a parameter the
     FMU does not have. ``fmus``: the FMU files by side, "vessel", "tether" (and "winch")."""
-    found = {side: _variables(fmu) for side, fmu in fmus.items()}
+    found = {side: FmuSession(fmu, inputs=()).variables for side, fmu in fmus.items()}
     keys = {"vessel": lambda name: VESSEL + name, "tether": lambda name: name,
-            "winch": {name: key for key, name in WINCH_KEYS.items()}.get}
+            "winch": WINCH_KEYS.get}
     sides = {"vessel": scenario.vessel_parameters, "tether": scenario.tether_parameters,
              "winch": scenario.winch_parameters}
     for side in fmus:

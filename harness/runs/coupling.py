@@ -345,13 +345,15 @@ def _winch_setup(winch) -> WinchSetup | None:
 
 @contextmanager
 def _session(vessel_fmu, tether_fmu, vessel_params, tether_params, n: int, dt: float,
-             winch: WinchSetup | None = None, commands: Mapping[str, np.ndarray] | None = None):
+             winch: WinchSetup | None = None):
     """(vessel, tether, winch stepper or None, static top tension) for one master run of
     ``n`` steps of ``dt``: the tether initialised first (with its sheave at rest and, with a
     winch, nothing paid out), the vessel in equilibrium under its static tension, then the
     winch with the vessel's sheave state, that tension and the programme's first commands;
     all closed at the end. A failed FMI call raises FmuError with the FMUs' own error
-    messages (harness.runs.fmi_slave.instances)."""
+    messages (harness.runs.fmi_slave.instances); a bad programme raises ValueError before
+    any FMU is loaded (:meth:`WinchSetup.commands`)."""
+    commands = winch.commands(dt, n) if winch is not None else {}
     with instances() as slaves:
         tether = Slave(tether_fmu, "tether")
         slaves.append(tether)
@@ -365,7 +367,7 @@ def _session(vessel_fmu, tether_fmu, vessel_params, tether_params, n: int, dt: f
         if winch is not None:
             winch_slave = Slave(winch.fmu, "winch")
             slaves.append(winch_slave)
-            stepper = WinchStepper(winch_slave, winch.parameters, commands or {},
+            stepper = WinchStepper(winch_slave, winch.parameters, commands,
                                    vessel.fmu.getReal(vessel.vr(SHEAVE)), static, n, dt)
         yield vessel, tether, stepper, static
 
@@ -414,19 +416,13 @@ class _Exchange:
     def jacobi(self, k: int, t: float) -> None:
         """Step k, Jacobi: every FMU from the values at the start of the step (the winch
         too: the sheave state and tension at t; the tether its pay-out at t)."""
-        dt, T = self.dt, self.tether_out[k, 0]
-        self.tension_in[k] = T
+        dt, T, sheave = self.dt, self.tether_out[k, 0], self.sheave[k]
         self.vf.setReal(self.v_in, [T])
-        self.tin[k] = self.sheave[k]
-        payout = self._step_winch(k, t, self.sheave[k], T, "start")
-        self.tf.setReal(self.t_in, [*self.tin[k], *payout])
+        payout = self._step_winch(k, t, sheave, T, "start")
+        self.tf.setReal(self.t_in, [*sheave, *payout])
         self.vf.doStep(t, dt)
         self.tf.doStep(t, dt)
-        row = self.vf.getReal(self.v_all)
-        self.sheave[k + 1], self.other[k + 1] = row[:3], row[3:]
-        self.tether_out[k + 1] = self.tf.getReal(self.t_out)
-        if self.winch:
-            self.payout_input[k] = payout
+        self.accept(k, T, (self.vf.getReal(self.v_all), sheave, self.tf.getReal(self.t_out)))
 
     def sequential(self, k: int, t: float, T: float, path: bool):
         """One step pair from t: the vessel with ``T`` held, then the winch, then the tether;
@@ -477,11 +473,9 @@ def _timing(started: float, loop_start: float) -> dict:
 
 @contextmanager
 def _exchange(vessel_fmu, tether_fmu, vessel_params, tether_params, winch, duration, dt):
-    """(exchange, n, static tension, winch commands) of a master run in its session."""
+    """(exchange, n, static tension) of a master run in its session."""
     n = int(round(duration / dt))
-    winch = _winch_setup(winch)
-    commands = winch.commands(dt, n) if winch is not None else {}
-    with _session(vessel_fmu, tether_fmu, vessel_params, tether_params, n, dt, winch, commands) as \
+    with _session(vessel_fmu, tether_fmu, vessel_params, tether_params, n, dt, _winch_setup(winch)) as \
             (vessel, tether, stepper, static):
         yield _Exchange(vessel, tether, stepper, n, dt), n, static
 

@@ -122,9 +122,16 @@ class Slave:
 
     def initialise(self, parameters: Mapping[str, object], inputs: Mapping[str, object] | None = None,
                    start_time: float = 0.0) -> None:
-        """Instantiate and initialise at ``start_time`` [s]: the ``parameters`` (by name,
-        each a parameter of the FMU, else ``KeyError`` naming it), then the ``inputs`` (by
-        name) set before leaving initialisation mode."""
+        """Instantiate and initialise at ``start_time`` [s]: :meth:`enter_initialisation`,
+        then leave initialisation mode."""
+        self.enter_initialisation(parameters, inputs, start_time)
+        self.fmu.exitInitializationMode()
+
+    def enter_initialisation(self, parameters: Mapping[str, object], inputs: Mapping[str, object] | None = None,
+                             start_time: float = 0.0) -> None:
+        """Instantiate at ``start_time`` [s] and, in initialisation mode, set the
+        ``parameters`` (by name, each a parameter of the FMU, else ``KeyError`` naming it),
+        then the ``inputs`` (by name)."""
         for name in parameters:
             variable = self.vars.get(name)
             if variable is None or variable.causality != "parameter":
@@ -135,7 +142,6 @@ class Slave:
         self.fmu.enterInitializationMode()
         set_by_name(self.fmu, self.vars, parameters)
         set_by_name(self.fmu, self.vars, inputs or {})
-        self.fmu.exitInitializationMode()
 
     def close(self) -> None:
         """Free the instance (:func:`release`: not after a failed call), take its

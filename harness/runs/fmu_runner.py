@@ -143,12 +143,12 @@ class FmuSession:
         units = {name: self.variables[name].unit or "" for name in signals}
         return Trajectory(motion.time, signals, units, wall_time, self.path)
 
-    def slave(self) -> Slave:
+    def slave(self, instance_name: str | None = None) -> Slave:
         """A new instance of the FMU (to use in a :func:`~harness.runs.fmi_slave.instances`
-        block)."""
+        block); ``instance_name``: default the model's name."""
         if self.folder is None:
             raise RuntimeError("FmuSession used outside its 'with' block")
-        return Slave(self.path, unzip_dir=self.folder, description=self.description)
+        return Slave(self.path, instance_name, unzip_dir=self.folder, description=self.description)
 
     def _loop(self, slave: Slave, samples: np.ndarray, motion: ShipMotion,
               progress: bool | None) -> dict[str, np.ndarray]:
