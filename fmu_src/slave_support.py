@@ -12,7 +12,9 @@ state holds only registered variables (as JSON). ``ProjectSlave`` fills those ga
   implement ``model_state``/``restore_model_state``); the serialised form is one ``.npz``
   (no pickle), so a restored run continues bit for bit.
 * ``fail`` logs an error naming the variable (category ``logModelError``) and raises, so
-  the host sees the call fail (fmi2Error once the status shim is installed).
+  the host sees the call fail (fmi2Error once the status shim is installed). Any
+  exception leaving an FMI entry point balances pythonfmu's exception clean-up
+  (``_guarded``), which would otherwise free the slave while still in use.
 * ``get_real``/``set_real`` (and the Integer and Boolean ones) are pythonfmu's, made
   cheap per call (issue 14). pythonfmu looks every value reference up in ``self.vars``,
   checks its type with ``isinstance`` and appends to a list, variable by variable, on
@@ -114,10 +116,44 @@ def _balance_pythonfmu_cleanup(slave: Fmi2Slave) -> None:
     host process crashed at a later garbage collection (3 in 6 runs of a NaN input then
     fmi2FreeInstance through fmpy). One extra reference per raised failure balances that
     drop, so the objects live until fmi2FreeInstance releases them as usual. pythonfmu is
-    pinned (pyproject.toml), so this exact behaviour is what runs.
+    pinned (pyproject.toml), so this exact behaviour is what runs. Every exception that
+    leaves an FMI entry point takes it (:func:`_guarded`), whoever raised it: the model's
+    named errors (:meth:`ProjectSlave.fail`) and pythonfmu's own (a value reference the
+    FMU does not have: 3 of 6 processes crashed before the balance covered it).
     """
     for obj in (slave, type(slave), slave.log_queue):
         _py_incref(obj)
+
+
+_FMI_ENTRIES = ("setup_experiment", "enter_initialization_mode", "exit_initialization_mode", "do_step",
+                "terminate", "get_real", "get_integer", "get_boolean", "get_string", "set_real", "set_integer",
+                "set_boolean", "set_string", "_get_fmu_state", "_set_fmu_state")
+"""The slave methods pythonfmu's C++ instance calls, whose exceptions it answers with its
+clean-up (:func:`_balance_pythonfmu_cleanup`). (The state (de)serialisers are static
+methods, called without the slave; they are not guarded.)"""
+
+
+def _guarded(method):
+    """``method`` balancing pythonfmu's clean-up once for an exception that leaves it (the
+    exception is marked, so an entry point called from another balances it once)."""
+    def entry(self, *args):
+        try:
+            return method(self, *args)
+        except BaseException as err:
+            if not getattr(err, "_pythonfmu_balanced", False):
+                err._pythonfmu_balanced = True
+                _balance_pythonfmu_cleanup(self)
+            raise
+    entry.__name__, entry.__doc__, entry.guarded = method.__name__, method.__doc__, True
+    return entry
+
+
+def _guard_entries(cls, inherited: bool = False) -> None:
+    """Guard the FMI entry points ``cls`` defines (and, if ``inherited``, those it inherits)."""
+    for name in _FMI_ENTRIES:
+        method = cls.__dict__.get(name) or (getattr(cls, name) if inherited else None)
+        if method is not None and not getattr(method, "guarded", False):
+            setattr(cls, name, _guarded(method))
 
 
 class ProjectSlave(Fmi2Slave):
@@ -125,6 +161,10 @@ class ProjectSlave(Fmi2Slave):
 
     log_categories = {**Fmi2Slave.log_categories,
                       MODEL_ERROR_CATEGORY: "A parameter or input value the model rejects (named in the message)"}
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        _guard_entries(cls)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -278,8 +318,7 @@ class ProjectSlave(Fmi2Slave):
         """Log an error naming the variable ``name`` and raise ``ModelFailure``."""
         message = f"{self.instance_name}: {name}: {problem}"
         self.log(message, Fmi2Status.error, MODEL_ERROR_CATEGORY)
-        _balance_pythonfmu_cleanup(self)
-        raise ModelFailure(message)
+        raise ModelFailure(message)       # balanced by the entry point it leaves (_guarded)
 
     # ----------------------------------------------------------------- state
     def model_state(self) -> dict[str, np.ndarray]:
@@ -333,3 +372,6 @@ class ProjectSlave(Fmi2Slave):
             if var.causality == Fmi2Causality.output:
                 SubElement(initial, "Unknown", index=str(index))
         return root
+
+
+_guard_entries(ProjectSlave, inherited=True)

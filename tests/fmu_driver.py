@@ -190,10 +190,12 @@ def scenario_bad_input(spec, host):
 def scenario_failed_instances(spec, host):
     """``spec["repeats"]`` instances one after the other, each stepped 20 times at its
     start values, its state saved, stepped and restored, then given a NaN
-    ``spec["input"]``, whose step must fail, then terminated and freed, and the garbage
-    collector run over fresh allocations: a failed instance must leave no dangling object
-    behind (the process crashed here when pythonfmu's exception clean-up released the
-    slave once too often, fmu_src/slave_support.py). Returns the failed steps' statuses."""
+    ``spec["input"]``, whose step must fail (or, with ``spec["unknown_reference"]``, given
+    a Real at a value reference the FMU does not have, which pythonfmu's own setter
+    rejects), then terminated and freed, and the garbage collector run over fresh
+    allocations: a failed instance must leave no dangling object behind (the process
+    crashed here when pythonfmu's exception clean-up released the slave once too often,
+    fmu_src/slave_support.py). Returns the failed calls' statuses."""
     statuses = []
     for k in range(spec["repeats"]):
         fmu = host.instance(f"failing{k}", {})
@@ -203,9 +205,12 @@ def scenario_failed_instances(spec, host):
         fmu.doStep(0.2, 0.01)
         fmu.setFMUstate(state)
         fmu.freeFMUstate(state)
-        fmu.setReal(host.vr([spec["input"]]), [float("nan")])
         try:
-            fmu.doStep(0.2, 0.01)
+            if spec.get("unknown_reference"):
+                fmu.setReal([max(v.valueReference for v in host.md.modelVariables) + 1000], [0.0])
+            else:
+                fmu.setReal(host.vr([spec["input"]]), [float("nan")])
+                fmu.doStep(0.2, 0.01)
             statuses.append(None)
         except Exception as err:
             statuses.append(_status(err))
