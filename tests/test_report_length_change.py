@@ -104,3 +104,21 @@ def test_the_spectrum_plot_marks_each_mode_from_the_start_to_the_end_length(reco
     start, end = recovery.report.natural_frequencies, recovery.report.final_natural_frequencies
     for order, (f0, f1) in enumerate(zip(start, end), start=1):
         assert f"f{order}: {f0:.3g} → {f1:.3g} Hz (rod + tip mass, start → end length)" in labels
+
+
+def test_the_compensation_plot_spectra_are_the_reports_wave_band_figures(recovery, monkeypatch, tmp_path):
+    """The compensation figure's spectra are detrended as the summary's wave-band rms are
+    (linearly: the length drifts 400 m), so the band integral of each plotted spectrum is
+    the summary's figure; with each segment's mean removed only, the recovery's drift
+    leaked into the plotted band."""
+    from harness.analyses import plots
+    figures = []
+    monkeypatch.setattr(plots, "_save_panels", lambda figure, panels, path: figures.append(panels) or path)
+    plots.compensation(recovery.trajectory, recovery.report.window, tmp_path / "compensation.png")
+    lines = {line.get_label(): line for line in figures[0][1].get_lines()}
+    rms = recovery.summary["winch"]["wave_band_rms_m"]
+    for label, name in (("sheave heave", "sheave"), ("tether top end (sheave heave − payout)", "tether_top"),
+                        ("cage heave", "cage")):
+        frequency, density = lines[label].get_xdata(), lines[label].get_ydata()
+        band = analysis.band_mask(frequency, (0.1, 0.25))
+        assert np.sqrt(np.sum(density[band]) * (frequency[1] - frequency[0])) == pytest.approx(rms[name], rel=1e-9)

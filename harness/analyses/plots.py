@@ -14,7 +14,8 @@ from scipy import signal
 
 from harness.analyses.analysis import SnapEvent, Spectrum, welch_spectrum
 from harness.runs.fmu_runner import Trajectory
-from harness.analyses.report import WAVE_BAND, Report, Spectral, compensation_heaves, segment_duration
+from harness.analyses.report import (WAVE_BAND, Report, Spectral, compensation_heaves, segment_duration,
+                                     spectral_detrend)
 
 MAX_SNAP_PANELS = 6
 HIGHPASS = 0.05  # Hz, corner of the compensation plot's drift removal
@@ -264,7 +265,9 @@ def compensation(trajectory: Trajectory, window: tuple[float, float] | None, pat
     compensation holds still in the earth frame) and the cage of the sheave's heave:
     the three heaves [m, up] against time [s] above 0.05 Hz (zero-phase 2nd-order
     Butterworth high-pass: a lowering's drift taken out), drive limits shaded, and their
-    Welch spectra [m²/Hz] over ``window`` (start, end [s]; None: no spectra)."""
+    Welch spectra [m²/Hz] over ``window`` (start, end [s]; None: no spectra), each
+    segment detrended as the report's wave-band figures are (linearly when the deployed
+    length drifts: :func:`~harness.analyses.report.spectral_detrend`)."""
     time = trajectory.time
     labels = {"sheave": "sheave heave", "tether_top": "tether top end (sheave heave − payout)",
               "cage": "cage heave"}
@@ -280,8 +283,8 @@ def compensation(trajectory: Trajectory, window: tuple[float, float] | None, pat
     _shade_saturated(panels[0], trajectory)
     if window is not None:
         keep = time >= window[0]
-        segment = segment_duration(window[1] - window[0])
-        spectra = {label: welch_spectrum(values[keep], dt, segment_duration=segment)
+        segment, detrend = segment_duration(window[1] - window[0]), spectral_detrend(trajectory, window[0])
+        spectra = {label: welch_spectrum(values[keep], dt, segment_duration=segment, detrend=detrend)
                    for label, values in heaves.items()}
         for label, found in spectra.items():
             panels[1].loglog(found.frequency[1:], found.density[1:], lw=0.8, label=label)
