@@ -31,7 +31,7 @@ from pathlib import Path
 from xml.dom.minidom import parseString
 from xml.etree.ElementTree import tostring
 
-from fmu_src.bundle import PYTHONFMU_DIR, Bundle, stage_bundle, write_manifest
+from fmu_src.bundle import MANIFEST, PYTHONFMU_DIR, Bundle, stage_bundle, write_manifest
 from fmu_src.status_shim import install_status_shim
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -102,13 +102,13 @@ def model_description(stage: Path, bundle: Bundle) -> bytes:
 
 
 def write_fmu(out: Path, model_identifier: str, stage: Path, description: bytes) -> None:
-    """Zip ``stage`` as resources/, the modelDescription and pythonfmu's libraries
+    """Zip the files of ``stage``'s manifest as resources/ (not the bytecode the build's
+    own import of the slave writes), the modelDescription and pythonfmu's libraries
     (binaries/<platform>/<model_identifier>.<ext>) into ``out``."""
     with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as fmu:
         fmu.writestr("modelDescription.xml", description)
-        for path in sorted(stage.rglob("*")):
-            if path.is_file() and "__pycache__" not in path.parts:
-                fmu.write(path, f"resources/{path.relative_to(stage).as_posix()}")
+        for rel in sorted((stage / MANIFEST).read_text(encoding="utf-8").split()):
+            fmu.write(stage / rel, f"resources/{rel}")
         binaries = PYTHONFMU_DIR / "resources" / "binaries"
         for lib in sorted([*binaries.rglob("*.so"), *binaries.rglob("*.dll"), *binaries.rglob("*.dylib")]):
             platform = lib.parent.relative_to(binaries).as_posix()

@@ -23,11 +23,20 @@ are rewritten to the package (``from models.errors import X`` →
 ``from tethersim_tethercage_<tag>.models.errors import X``), keeping line numbers, so
 nothing of the host's ``sys.path`` (an editable install, a decoy ``models``) is
 imported. The project's own sources keep plain absolute imports.
+
+Every module of the package also ships its bytecode for the build's interpreter
+(``__pycache__/<module>.<cache tag>.pyc``, checked-hash: valid wherever the FMU is
+unpacked, since a host's unpacking gives the files new times, and recompiled by Python
+when the source beside it differs): a host that unpacks the FMU into a new folder at
+every load compiled some 230 kB of source at every load otherwise (about 45 ms for
+TetherCage). Another interpreter version ignores these files and compiles the source.
 """
 from __future__ import annotations
 
 import ast
 import hashlib
+import importlib.util
+import py_compile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -125,14 +134,23 @@ def stage_bundle(project_root: Path, model: str, script: str, modules: list[str]
         target = package_dir / rel
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(rewrite_imports(content.decode("utf-8"), package, rel), encoding="utf-8")
-        written.append(f"{package}/{rel}")
+        written += [f"{package}/{rel}", _bytecode(target, stage)]
     script_copy = package_dir / script
     script_copy.write_text(rewrite_imports(script_source.decode("utf-8"), package, script), encoding="utf-8")
-    written.append(f"{package}/{script}")
+    written += [f"{package}/{script}", _bytecode(script_copy, stage)]
     (stage / f"{module}.py").write_text(slave_module(model, package, Path(script).with_suffix("").as_posix()),
                                         encoding="utf-8")
     written.append(f"{module}.py")
     return Bundle(package, module, tuple(written))
+
+
+def _bytecode(source: Path, stage: Path) -> str:
+    """Compile ``source`` to its checked-hash ``.pyc`` beside it (``__pycache__``, this
+    interpreter's cache tag); the path written, relative to ``stage``."""
+    pyc = Path(importlib.util.cache_from_source(str(source)))
+    py_compile.compile(str(source), cfile=str(pyc), doraise=True,
+                       invalidation_mode=py_compile.PycInvalidationMode.CHECKED_HASH)
+    return pyc.relative_to(stage).as_posix()
 
 
 def slave_module(model: str, package: str, script_module: str) -> str:
