@@ -49,7 +49,9 @@ estimated from the velocity samples, setReal of heave and velocity).
 Timed: each run is ``benchmarks/moordyn_worker.py`` in a new process; the whole process
 (start to exit: interpreter, imports, loading, initial conditions, loop) and the stepping
 loop alone, best of ``--repeat`` in interleaved rounds; speed as a real-time factor
-(simulated time over wall time) and TetherCage's over MoorDyn's.
+(simulated time over wall time) and TetherCage's over MoorDyn's; the process's CPU time
+(user + system: less moved by other load on the machine than the wall time); and the
+start-up and exit phase by phase (``PHASES``, from the worker's wall-clock marks).
 
 Physics: static top tension (before the first step) against W·L + W_CG, and the top
 tension's mean and first harmonic at 0.15 Hz over t ≥ ``FIT_START`` (least squares, a whole
@@ -67,6 +69,7 @@ import argparse
 import itertools
 import json
 import math
+import resource
 import subprocess
 import sys
 import tempfile
@@ -137,6 +140,16 @@ ID  LineType  AttachA  AttachB  UnstrLen  NumSegs  LineOutputs
 
 # ------------------------------------------------------------------------- the parent
 
+PHASES = (("interpreter", "launched", "started"), ("imports", "started", "imported"),
+          ("unpack", "imported", "unpacked"), ("instantiate", "unpacked", "instantiated"),
+          ("initialise", "instantiated", "ready"), ("exit", "finished", "exited"))
+"""The start-up and exit phases of a worker run (name, first mark, last mark;
+``moordyn_worker.py``'s marks, ``launched`` and ``exited`` the parent's): the interpreter's
+start, the code's imports, for TetherCage fmpy's reading and extracting of the FMU and
+fmi2Instantiate, then the set-up to the initial conditions (MoorDyn: Create, Init and its
+stationary solve; TetherCage: set-up, parameters, initialisation), and the interpreter's
+exit after the result is written."""
+
 class Case:
     """One kind of worker run (``moordyn_worker.py``): its spec, timed as a whole process,
     the last run's results kept."""
@@ -151,16 +164,28 @@ class Case:
         self.file.write_text(json.dumps(self.spec))
         self.result: dict = {}
 
-    def run(self) -> tuple[float, float]:
-        """(whole process, loop alone) wall times [s] of one fresh process."""
+    def run(self) -> tuple[float, ...]:
+        """Times [s] of one fresh process: the whole process (wall), the loop alone (wall),
+        the process's CPU time (user + system) and the wall times of the ``PHASES``."""
+        cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
+        launched = time.time()
         start = time.perf_counter()
         proc = subprocess.run([sys.executable, str(WORKER), str(self.file)], capture_output=True, text=True,
                               cwd=self.file.parent)
         whole = time.perf_counter() - start
+        exited = time.time()
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
         if proc.returncode != 0:
             raise RuntimeError(f"{self.label}: worker exit {proc.returncode}:\n{proc.stderr[-3000:]}")
-        self.result = json.loads(Path(self.spec["out"]).read_text())
-        return whole, self.result["loop"]
+        out = Path(self.spec["out"])
+        self.result = json.loads(out.read_text())
+        marks = {**self.result["marks"], "launched": launched, "exited": exited,
+                 "finished": float(out.with_suffix(".finished").read_text())}
+        marks.setdefault("unpacked", marks["imported"])
+        marks.setdefault("instantiated", marks["unpacked"])
+        phases = [marks[end] - marks[begin] for _, begin, end in PHASES]
+        return (whole, self.result["loop"], after.ru_utime + after.ru_stime - cpu.ru_utime - cpu.ru_stime,
+                *phases)
 
 
 def first_harmonic(t: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
@@ -227,12 +252,19 @@ def main(argv=None) -> int:
 
         print(f"{args.duration:g} s at 10 ms ({steps} steps) from a Python loop, each run a fresh process, "
               f"best of {args.repeat}, interleaved rounds")
-        md_whole, md_loop = best[moordyn_case]
+        md_whole, md_loop, md_cpu = best[moordyn_case][:3]
         for c in cases:
-            whole, loop = best[c]
+            whole, loop, cpu = best[c][:3]
             print(f"    {c.label:<44s} whole process {whole:7.2f} s ({args.duration / whole:6.0f}x real time, "
-                  f"{md_whole / whole:4.2f}x MoorDyn's speed)   loop alone {loop:7.2f} s "
-                  f"({1e6 * loop / steps:6.1f} us/step, {args.duration / loop:6.0f}x, {md_loop / loop:4.2f}x MoorDyn's)")
+                  f"{md_whole / whole:4.2f}x MoorDyn's speed; CPU {cpu:.2f} s, {md_cpu / cpu:4.2f}x)   loop alone "
+                  f"{loop:7.2f} s ({1e6 * loop / steps:6.1f} us/step, {args.duration / loop:6.0f}x, "
+                  f"{md_loop / loop:4.2f}x MoorDyn's)")
+        print("start-up and exit (wall s, each phase the least of its runs; 'rest': the whole process less "
+              "these and the loop: the inputs, the results):")
+        for c in cases:
+            whole, loop, _, *phases = best[c]
+            parts = "  ".join(f"{name} {value:.3f}" for (name, _, _), value in zip(PHASES, phases))
+            print(f"    {c.label:<44s} {parts}  rest {whole - loop - sum(phases):.3f}")
         agree = all([agreement(moordyn_case, c, steps) for c in cages])
     return 0 if agree else 1
 

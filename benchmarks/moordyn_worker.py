@@ -7,19 +7,28 @@ SPEC (written by the comparison): ``kind`` ("moordyn" or "tethercage"), ``steps`
 [s], the sheave's ``amplitude`` [m], ``frequency`` [Hz] and ``fade_in`` [s]; for MoorDyn
 its ``input`` file, for TetherCage the ``fmu`` and its ``parameters`` (by name); ``out``:
 where the result goes (JSON: ``loop``, the stepping loop's wall time [s]; ``static``, the
-top tension [N] before the first step; ``tension``, the top tension [N] after every step).
+top tension [N] before the first step; ``tension``, the top tension [N] after every step;
+``marks``, wall-clock times ``time.time()`` [s] of the run's phases: ``started`` (the
+worker's first line), ``imported`` (the code's imports done), for TetherCage ``unpacked``
+(modelDescription read, FMU extracted) and ``instantiated`` (fmi2Instantiate: the FMU's
+code imported, its compiled kernels loaded) and ``ready`` (initial conditions computed));
+then ``OUT.finished``: the wall-clock time the result was written (what follows is the
+interpreter's exit).
 Imports only what each code needs (MoorDyn: numpy and moordyn; TetherCage: numpy, fmpy),
 so that a whole-process time is that code's start-up and run.
 """
 from __future__ import annotations
 
-import json
-import math
-import sys
 import time
-from pathlib import Path
 
-import numpy as np
+STARTED = time.time()
+
+import json  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
 
 
 def sheave(spec: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -40,6 +49,7 @@ def run_moordyn(spec: dict) -> dict:
     the top tension is −F_z plus the top node's mass times the sheave's acceleration at the
     end of the step (MoorDyn leaves a coupled node's inertia to the host)."""
     import moordyn
+    marks = {"imported": time.time()}
     system = moordyn.Create(spec["input"])
     moordyn.SetVerbosity(system, moordyn.LEVEL_ERR)
     origin = [0.0, 0.0, 0.0]
@@ -47,6 +57,7 @@ def run_moordyn(spec: dict) -> dict:
         raise RuntimeError("MoorDyn's initialisation failed")
     static = -moordyn.Step(system, origin, origin, 0.0, 0.0)[2]
     top_mass = moordyn.GetPointM(moordyn.GetPoint(system, 1))[2][2]
+    marks["ready"] = time.time()
     t, heave, velocity, acceleration = sheave(spec)
     positions = [[0.0, 0.0, z] for z in heave.tolist()]
     velocities = [[0.0, 0.0, v] for v in velocity.tolist()]
@@ -58,7 +69,7 @@ def run_moordyn(spec: dict) -> dict:
     loop = time.perf_counter() - start
     moordyn.Close(system)
     tension = -np.array(force) + top_mass * acceleration[1:]
-    return {"loop": loop, "static": static, "tension": tension.tolist()}
+    return {"loop": loop, "static": static, "tension": tension.tolist(), "marks": marks}
 
 
 def run_tethercage(spec: dict) -> dict:
@@ -70,12 +81,15 @@ def run_tethercage(spec: dict) -> dict:
 
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
     from harness.runs.fmi_slave import set_by_name
+    marks = {"imported": time.time()}
     md = read_model_description(spec["fmu"])
     variables = {v.name: v for v in md.modelVariables}
     unzip = extract(spec["fmu"], unzipdir=str(Path(spec["out"]).with_suffix("")))   # in the comparison's folder
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="TetherCage")
+    marks["unpacked"] = time.time()
     fmu.instantiate()
+    marks["instantiated"] = time.time()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     set_by_name(fmu, variables, spec["parameters"])
@@ -88,6 +102,7 @@ def run_tethercage(spec: dict) -> dict:
     rows = np.column_stack(list(columns.values())).tolist()
     vin, vout = [variables[n].valueReference for n in columns], [variables["tension.top"].valueReference]
     static = fmu.getReal(vout)[0]
+    marks["ready"] = time.time()
     set_real, do_step, get_real = fmu.setReal, fmu.doStep, fmu.getReal
     tension, times = [0.0] * steps, t.tolist()
     start = time.perf_counter()
@@ -98,13 +113,16 @@ def run_tethercage(spec: dict) -> dict:
     loop = time.perf_counter() - start
     fmu.terminate()
     fmu.freeInstance()
-    return {"loop": loop, "static": static, "tension": tension}
+    return {"loop": loop, "static": static, "tension": tension, "marks": marks}
 
 
 def main(spec_file: str) -> int:
     spec = json.loads(Path(spec_file).read_text())
     result = (run_moordyn if spec["kind"] == "moordyn" else run_tethercage)(spec)
-    Path(spec["out"]).write_text(json.dumps(result))
+    result["marks"]["started"] = STARTED
+    out = Path(spec["out"])
+    out.write_text(json.dumps(result))
+    out.with_suffix(".finished").write_text(repr(time.time()))
     return 0
 
 
