@@ -94,15 +94,16 @@ def run_tethercage(spec: dict) -> dict:
     fmu.enterInitializationMode()
     set_by_name(fmu, variables, spec["parameters"])
     fmu.exitInitializationMode()
+    vout = [variables["tension.top"].valueReference]
+    static = fmu.getReal(vout)[0]
+    marks["ready"] = time.time()
     steps, dt = spec["steps"], spec["dt"]
     t, heave, velocity, _ = sheave(spec)
     columns = {"ship.heave": heave[:-1], "ship.heave_velocity": velocity[:-1]}
     if spec["parameters"].get("ship.use_acceleration_input"):
         columns["ship.heave_acceleration"] = np.diff(velocity) / dt
     rows = np.column_stack(list(columns.values())).tolist()
-    vin, vout = [variables[n].valueReference for n in columns], [variables["tension.top"].valueReference]
-    static = fmu.getReal(vout)[0]
-    marks["ready"] = time.time()
+    vin = [variables[n].valueReference for n in columns]
     set_real, do_step, get_real = fmu.setReal, fmu.doStep, fmu.getReal
     tension, times = [0.0] * steps, t.tolist()
     start = time.perf_counter()
