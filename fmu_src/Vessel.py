@@ -7,8 +7,9 @@ conventions are documented in ``models/vessel/vessel_model.py``; this file only 
 FMI variables onto it. The hull's hydrodynamic database and its parameter defaults
 (mass, G, radii of gyration, A-frame) and its slender members for Morison drag are the
 FMU's resources (``vessel_database.npz``, ``vessel_defaults.json``, written at build time by
-``models/vessel/hull_build.py``); at run time only NumPy and SciPy are needed (where numba
-is importable it compiles the non-linear Froude-Krylov kernels, 2.3× faster). The model
+``models/vessel/hull_build.py``). Its ``requirements.txt`` lists NumPy, SciPy and numba;
+numba compiles the non-linear Froude-Krylov kernels (2.3× faster), and a host without it
+still runs the FMU, on NumPy alone, and says so in the log. The model
 is (re)built at fmi2ExitInitializationMode from the parameters and the tether tension
 the host has set, in static equilibrium under that tension; parameters it cannot use fail
 that call with fmi2Error and a message naming the parameter (a hull with no stable

@@ -73,7 +73,6 @@ FMUS = {
                        "__init__", "checks", "mesh", "kinematics", "waves", "wave_kernels", "wetted", "wetted_kernels",
                        "hydrostatics", "froude_krylov", "hydrodb", "radiation", "radiation_ss", "equilibrium",
                        "reference_point", "morison", "vessel_params", "vessel_model")],
-                   packages=("numpy", "scipy"),
                    resources=lambda stage, cache: vessel_resources(stage, cache)),
 }
 

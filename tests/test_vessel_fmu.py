@@ -74,7 +74,8 @@ def test_model_description_declares_the_contract_and_bundles_the_database(vessel
     assert np.ptp(db.hull_vertices[:, 1]) == pytest.approx(14.5, rel=2e-3)   # no station exactly at x = 0
     assert float(variables["aframe.x"].find("Real").get("start")) == -34.5
     assert float(variables["aframe.z"].find("Real").get("start")) == 6.0
-    assert "numpy==" in requirements and "scipy==" in requirements and "numba" not in requirements
+    for package in ("numpy==", "scipy==", "numba=="):      # numba: the compiled Froude-Krylov kernels
+        assert package in requirements
 
 
 def _reference(resources, changes: dict, tensions: np.ndarray) -> np.ndarray:
