@@ -22,8 +22,8 @@ a non-finite pay-out input, fails the step (fmi2Error naming the input).
 Native hot path (``fmu_src/native_path.py``): after initialisation the FMU's entry library
 takes the steps without entering Python (``models/tether/native_step.py``: the same
 compiled step as ``TetherCageModel.step``, so the same results bit for bit, the same
-warnings and errors); a pay-out, a rejected input and everything rare go through this
-slave. ``solver.native_step`` = false or the environment variable ``TETHERSIM_NATIVE=0``
+warnings and errors), pay-out included; a split or merge of the top element, a rejected
+input and everything rare go through this slave. ``solver.native_step`` = false or the environment variable ``TETHERSIM_NATIVE=0``
 forces the Python path.
 
 Outputs read in Initialization Mode are those of the model fmi2ExitInitializationMode will
@@ -189,10 +189,8 @@ class TetherCage(Fmi2Slave):
     def _arm(self) -> None:
         """Let the native path take the next steps (``fmu_src/native_path.py``)."""
         if self.native_step and self.native.available:
-            arguments = native_step.arguments(self.model, self.inputs, self.native.outputs, self.derive_velocity,
-                                              self.use_acceleration_input)
-            if arguments:
-                self.native.arm(*arguments)
+            self.native.arm(*native_step.arguments(self.model, self.inputs, self.native.outputs, self.derive_velocity,
+                                                   self.use_acceleration_input))
 
     def _native_warnings(self, code: int, current_time: float, step_size: float) -> None:
         """Log the warnings of a native step (``native_step.native_step``'s ``code``)."""

@@ -55,6 +55,30 @@ def payout(t):
     return 5.0, 0.0
 
 
+def ramped(t, start, duration, speed, ramp=10.0):
+    """Pay-out (m) and rate (m/s) at t (s) of a move of ``duration`` s from ``start`` at
+    ``speed`` m/s (+ pays out) with half-cosine ramps of ``ramp`` s at both ends (the
+    position the rate's exact integral: ``speed``·(``duration`` − ``ramp``) in all)."""
+    s = min(max(t - start, 0.0), duration)
+    w = math.pi / ramp
+    def rising(x):      # the integral of the ramp up over its first x s
+        return speed * (x / 2 - math.sin(w * x) / (2 * w))
+    if s < ramp:
+        return rising(s), speed * (1 - math.cos(w * s)) / 2
+    if s <= duration - ramp:
+        return rising(ramp) + speed * (s - ramp), speed
+    total = speed * (duration - ramp)
+    return total - rising(duration - s), speed * (1 - math.cos(w * (duration - s))) / 2
+
+
+def launch(t):
+    """At the defaults (1730 m, 50 elements of 34.6 m): 80 m paid out at 1 m/s from 15 s
+    (two splits), held from 105 s, 75 m recovered from 110 s (two merges), held from 195 s."""
+    out, rate = ramped(t, 15.0, 90.0, 1.0)
+    back, back_rate = ramped(t, 110.0, 85.0, -1.0)
+    return out + back, rate + back_rate
+
+
 SCENARIOS = {
     # name: parameters, steps, inputs at t -> {name: value}
     "regular": ({}, 3000, lambda t: dict(zip(SHEAVE, wave(1.0, 6.5, t)))),
@@ -69,6 +93,7 @@ SCENARIOS = {
                        lambda t: dict(zip(SHEAVE, wave(2.0, 4.0, t, ramp=2.0)))),
     "payout": ({"tether.length": 100.0, "tether.elements": 50}, 5000,
                lambda t: {**dict(zip(SHEAVE, wave(0.5, 6.5, t))), **dict(zip(WINCH, payout(t)))}),
+    "launch": ({}, 20000, lambda t: {**dict(zip(SHEAVE, wave(0.5, 6.5, t))), **dict(zip(WINCH, launch(t)))}),
     "bad_input": ({}, 300, lambda t: dict(zip(SHEAVE, wave(1.0, 6.5, t) if t < 2.0 else (math.nan, 0.0, 0.0)))),
 }
 WINCH_SCENARIOS = {   # Winch.fmu: heave compensation of a 2 m, 8 s heave with a swinging line pull, then a NaN

@@ -5,18 +5,57 @@ and the native path really taking the steps it covers (the entry library's step 
 """
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import pytest
 
 from conftest import run_in_fresh_host
-from native_path_driver import SCENARIOS, WINCH_SCENARIOS
+from native_path_driver import DT, SCENARIOS, SHEAVE, WINCH, WINCH_SCENARIOS
+
+from models.parameter_fields import field_names
+from models.tether import tether_payout
+from models.tether.tether_model import TetherCageModel
+from models.tether.tether_params import TetherCageParameters
 
 DRIVER = Path(__file__).with_name("native_path_driver.py")
 # scenario: steps the native path takes (of the first instance), the rest Python's
-NATIVE_STEPS = {"payout": 500, "bad_input": 200, "winch_bad_input": 200}
+NATIVE_STEPS = {"bad_input": 200, "winch_bad_input": 200}
+PAYOUT_SCENARIOS = ("payout", "launch")    # 100 m in 50 elements of 2 m; the defaults, 1730 m in 50 of 34.6 m
 WARNING, ERROR = 1, 3
 ALL_SCENARIOS = {**SCENARIOS, **WINCH_SCENARIOS}
+
+
+@functools.lru_cache(maxsize=None)
+def resize_steps(scenario: str) -> tuple[int, ...]:
+    """The steps before which the model splits or merges the top
+    element: the model alone (``TetherCageModel.step``, the FMU's Python path) over the
+    scenario's inputs, ``tether_payout.split_top``/``merge_top`` counted."""
+    params, steps, inputs = SCENARIOS[scenario]
+    names = field_names(TetherCageParameters)
+    model = TetherCageModel(TetherCageParameters(**{names[k]: v for k, v in params.items()}))
+    resized, calls = [], []
+    originals = tether_payout.split_top, tether_payout.merge_top
+
+    def counted(function):
+        def call(*args):
+            calls.append(1)
+            return function(*args)
+        return call
+
+    tether_payout.split_top, tether_payout.merge_top = (counted(f) for f in originals)
+    try:
+        for k in range(steps):
+            values = inputs(k * DT)
+            heave, velocity, _ = (values.get(name, 0.0) for name in SHEAVE)
+            payout, rate = (values.get(name, 0.0) for name in WINCH)
+            before = len(calls)
+            model.step(DT, heave, velocity, None, payout, rate)
+            if len(calls) > before:
+                resized.append(k)
+    finally:
+        tether_payout.split_top, tether_payout.merge_top = originals
+    return tuple(resized)
 
 
 def drive(fmu, tmp_path, scenario, paths):
@@ -41,7 +80,21 @@ def test_native_path_gives_the_python_paths_bits_statuses_and_messages(tethercag
         assert native["statuses"] == [0] * ALL_SCENARIOS[scenario][1]
     assert python["counts"] == [[0, steps]]
     taken = NATIVE_STEPS.get(scenario, steps)
+    if scenario in PAYOUT_SCENARIOS:      # Python takes exactly the steps that split or merge the top element
+        taken = steps - len(resize_steps(scenario))
+        assert taken >= 0.99 * steps
     assert native["counts"] == [[taken, steps - taken]]
+
+
+@pytest.mark.parametrize("scenario", PAYOUT_SCENARIOS)
+def test_the_payout_scenarios_split_and_merge_the_top_element(scenario):
+    """The pay-out scenarios resize the top element both ways: splits while lowering,
+    merges while recovering (the steps of the native path's comparison above)."""
+    steps = resize_steps(scenario)
+    _, count, inputs = SCENARIOS[scenario]
+    rates = [inputs(k * DT)["winch.payout_rate"] for k in steps]
+    assert sum(r > 0 for r in rates) >= 2 and sum(r < 0 for r in rates) >= 2
+    assert len(steps) <= 0.01 * count
 
 
 def test_the_parameter_forces_the_python_path(tethercage_fmu, tmp_path):
@@ -59,12 +112,15 @@ def test_the_warnings_of_native_steps_are_the_python_paths(tethercage_fmu, tmp_p
 
 
 @pytest.mark.parametrize("paths", ["native-python", "python-native"])
-@pytest.mark.parametrize("scenario", ["slack_snap", "payout", "derive_velocity"])
+@pytest.mark.parametrize("scenario", ["slack_snap", "payout", "launch", "derive_velocity"])
 def test_a_state_saved_on_one_path_continues_bit_for_bit_on_the_other(tethercage_fmu, tmp_path, scenario, paths):
     result = drive(tethercage_fmu, tmp_path, scenario, paths)
-    assert len(result["record"]) == SCENARIOS[scenario][1] // 2
+    half = SCENARIOS[scenario][1] // 2
+    assert len(result["record"]) == half
     assert result["restored"] == result["record"]
     native_instance = 0 if paths.startswith("native") else 1
     assert result["counts"][1 - native_instance][0] == 0
-    if native_instance == 0 or scenario != "payout":         # a pay-out under way stays Python's
-        assert result["counts"][native_instance][0] > 0
+    # the native instance: Python took exactly the steps that split or merge the top element
+    resized = resize_steps(scenario) if scenario in PAYOUT_SCENARIOS else ()
+    taken, python_steps = (2 * half, len(resized)) if native_instance == 0 else (half, sum(k >= half for k in resized))
+    assert result["counts"][native_instance] == [taken - python_steps, python_steps]

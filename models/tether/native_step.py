@@ -5,24 +5,32 @@ entering Python (``fmu_src/native_path.py`` registers it).
 ``native_step(arrays, ints, t, h)`` (C: ``int32_t (double **, int64_t *, double, double)``)
 takes one communication step of ``h`` s from ``t`` with the inputs in ``arrays[0]`` and
 returns 0 when it declines (nothing changed; the FMU's Python ``do_step`` then takes the
-step and raises or warns as it always does), else ``DONE`` plus ``full_step``'s status
-shifted left by one (the first Newton failure, the velocity check's failed window: the
-warnings the slave then logs, ``warnings_of``). It runs ``tether_model.full_step``, the
-code ``TetherCageModel.step`` runs, so the two paths give the same bits. It declines:
+step and raises or warns as it always does), else ``DONE`` plus the step's warning
+status shifted left by one (the pay-out inputs' mismatch, the first Newton failure, the
+velocity check's failed window: the warnings the slave then logs,
+``TetherCageModel.step_warnings``). It runs the code ``TetherCageModel.step`` runs: with
+a pay-out input non-zero or a pay-out under way (``pay[PAY_ACTIVE]``) the pay-out's
+preparation ``tether_model.payout_preparation``, then ``tether_model.full_step``, so the
+two paths give the same bits. It declines:
 
 * a step size that is not > 0 and at most ``largest_step``, a non-finite input the model does not use
   (``ship.heave_velocity`` when derived, ``ship.heave_acceleration`` when estimated) or
   uses (the acceleration), an input beyond its bounds, a solve that is not finite;
-* pay-out: a non-zero ``winch.payout`` or ``winch.payout_rate`` input, or a pay-out
-  under way since (``pay[PAY_ACTIVE]``): the split and merge of the top element
-  (``tether_payout``) stay Python's.
+* a pay-out input the preparation refuses, and a step before which the top element must
+  be split or merged (``tether_payout.RESIZE``: the element count and the arrays change,
+  Python's ``tether_payout.prepare_step`` does it). Both are found before anything
+  changed. A step whose solve fails after its pay-out's preparation declines with the
+  preparation made but for the last rate input (``pay[PAY_INPUT_RATE]``, put back):
+  Python's preparation of the same step then finds the same figures and changes
+  nothing more (the frame's rate is already the step's), so the same error.
 
 ``arrays``: ``inputs`` (``IN_*``: ship.heave m, ship.heave_velocity m/s,
 ship.heave_acceleration m/s², winch.payout m, winch.payout_rate m/s; up, SI), ``outputs``
 (after a step: the six ``real_outputs``, ``deployed_length``, ``snap_count``,
 ``newton_failures``, ``slack`` as 1.0/0.0), ``constants`` (``C_*``: solver.max_step s, the largest step s
 (``TetherCageModel.largest_step``), the deployed length at the start m, the cage node's static displacement then m), then
-``TetherCageModel.step_arrays()``. ``ints`` (``INT_*``): the element count N, derive the
+``TetherCageModel.step_arrays()``, then the pay-out's constants and report
+(``TetherCageModel.payout_constants``, ``payout_report``: ``tether_payout.G_*``, ``R_*``). ``ints`` (``INT_*``): the element count N, derive the
 velocity (0/1), take the acceleration input (0/1), the length of ``backup``.
 """
 from __future__ import annotations
@@ -37,7 +45,9 @@ from models.jit import native_step_cfunc
 from models.tether import tether_kernel as K
 from models.tether.cage_wake import RING_LENGTH
 from models.tether.sheave_inputs import N_REPORT, N_SHEAVE
-from models.tether.tether_model import _FIRST_NEWTON_FAILURE, _N_PRM, VELOCITY_MISMATCH, full_step
+from models.tether import tether_payout
+from models.tether.tether_model import (_FIRST_NEWTON_FAILURE, _N_PRM, PAYOUT_MISMATCH, VELOCITY_MISMATCH, full_step,
+                                        payout_preparation)
 
 IN_HEAVE, IN_VELOCITY, IN_ACCELERATION, IN_PAYOUT, IN_PAYOUT_RATE = range(5)
 N_INPUTS = 5
@@ -66,14 +76,22 @@ def _native_step(arrays, ints, t, h):
     derive, measured = ints[INT_DERIVE] != 0, ints[INT_MEASURED] != 0
     if not 0.0 < h <= constants[C_LARGEST_STEP] or not math.isfinite(acceleration) or (derive and not math.isfinite(velocity)):
         return 0
-    if inputs[IN_PAYOUT] != 0.0 or inputs[IN_PAYOUT_RATE] != 0.0 or pay[K.PAY_ACTIVE] != 0.0:
-        return 0
+    payout, rate = inputs[IN_PAYOUT], inputs[IN_PAYOUT_RATE]
+    input_rate = pay[K.PAY_INPUT_RATE]
+    prepared = 0
+    if payout != 0.0 or rate != 0.0 or pay[K.PAY_ACTIVE] != 0.0:
+        prepared = payout_preparation(h, payout, rate, False, prm, host, carray(arrays[22], tether_payout.N_CONSTANTS),
+                                      carray(arrays[23], tether_payout.N_REPORT), u, v, el, fext, mdiag, moff, st,
+                                      force, tens, wk, pay)
+        if prepared != 0 and prepared != tether_payout.MISMATCH:
+            return 0
     status = full_step(h, constants[C_MAX_STEP], heave, 0.0 if derive else velocity,
                        acceleration if measured else math.nan, 1.0 if derive else 0.0, constants[C_LENGTH],
                        constants[C_BOTTOM], u, v, a, force, tens, el, fext, mdiag, moff, prm, parcels, st, wk, host,
                        pay, last, backup, sheave, report)
     core = status & ~VELOCITY_MISMATCH
     if core != 0 and core != _FIRST_NEWTON_FAILURE:
+        pay[K.PAY_INPUT_RATE] = input_rate
         return 0
     for i in range(6):
         outputs[i] = last[i]
@@ -81,6 +99,8 @@ def _native_step(arrays, ints, t, h):
     outputs[7] = st[K.S_SNAPS]
     outputs[8] = st[K.S_NEWTON_FAIL]
     outputs[9] = 1.0 if st[K.S_SLACK] > 0.0 else 0.0
+    if prepared == tether_payout.MISMATCH:
+        status |= PAYOUT_MISMATCH
     return DONE | (status << 1)
 
 
@@ -97,10 +117,7 @@ def warnings_status(code: int) -> int:
 
 
 def arguments(model, inputs: np.ndarray, outputs: np.ndarray, derive: bool, measured: bool) -> tuple:
-    """``native_step``'s arrays and ints for ``model`` (see the module docstring), or None
-    while a pay-out is under way (the step would decline every step)."""
-    if model.pay[K.PAY_ACTIVE]:
-        return None
+    """``native_step``'s arrays and ints for ``model`` (see the module docstring)."""
     constants = np.array([model.params.max_step, model.largest_step, *model.output_constants])
     ints = np.array([model.n_elements, derive, measured, model.backup.size], dtype=np.int64)
-    return (inputs, outputs, constants) + model.step_arrays(), ints
+    return (inputs, outputs, constants) + model.step_arrays() + (model.payout_constants, model.payout_report), ints

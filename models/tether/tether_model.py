@@ -290,6 +290,22 @@ def full_step(step_size, max_step, heave, velocity, acceleration, derive, length
     return status
 
 
+PAYOUT_MISMATCH = 1 << 23
+"""Bit of a step's warning status (``step_warnings``): the pay-out inputs' position/rate
+mismatch warning is due (``tether_payout.prepare``'s ``MISMATCH``)."""
+
+
+@njit
+def payout_preparation(step_size, payout, rate, resized, prm, host, constants, report, u, v, el, fext, mdiag, moff,
+                       st, force, tens, wk, pay):
+    """``tether_payout.prepare`` with the model's speed bound and the sheave's motion at the
+    end of the last step (``host``): the pay-out's preparation of a step, run by
+    ``TetherCageModel.prepare_payout`` (the Python path) and by the FMU's native step, so
+    both give the same bits."""
+    return tether_payout.prepare(step_size, payout, rate, prm[_P_SPEED_MAX], resized, host[_H_VEL], host[_H_ACC],
+                                 constants, report, u, v, el, fext, mdiag, moff, prm, st, force, tens, wk, pay)
+
+
 _full_step_entry = None
 """``full_step``'s compiled entry point for float64 scalars and the model's arrays (see
 ``_full_step_compiled``)."""
@@ -343,6 +359,9 @@ class TetherCageModel:
         self.prm[K.P_SNAP_MERGE] = self.round_trip_time()
         tether_payout.top_parameters(lay, self._eta, p.water_density, p.consistent_mass, self.prm)
         self.payout_geometry = tether_payout.payout_geometry(p, lay, self.prm[K.P_SNAP_MERGE])
+        self.payout_constants = tether_payout.constants_array(self.payout_geometry)
+        self.payout_report = np.zeros(tether_payout.N_REPORT)
+        """The figures of the last pay-out preparation (``tether_payout.R_*``), for its messages."""
         self.bounds = input_bounds(p, lay)
         self.prm[[_P_HEAVE_MAX, _P_SPEED_MAX, _P_ACCELERATION_MAX]] = (self.bounds.heave, self.bounds.speed,
                                                                       self.bounds.acceleration)
@@ -503,10 +522,10 @@ class TetherCageModel:
             raise InputError("ship.heave_acceleration", f"must be finite, got {heave_acceleration!r}")
         if not 0.0 < step_size <= self.largest_step:
             raise self._step_size_error(step_size)
-        warnings = []
+        payout_status = 0
         if payout != 0.0 or payout_rate != 0.0 or self.pay[_PAY_ACTIVE]:
-            warnings = tether_payout.prepare_step(self, self.payout_geometry, step_size, payout, payout_rate)
-            self._set_snap_window()
+            if tether_payout.prepare_step(self, self.payout_geometry, step_size, payout, payout_rate):
+                payout_status = PAYOUT_MISMATCH
         derived = heave_velocity is None
         length, bottom = self.output_constants
         status = (_full_step_entry or _full_step_compiled(self))(
@@ -517,15 +536,18 @@ class TetherCageModel:
         if core and core != _FIRST_NEWTON_FAILURE:
             velocity = derived_velocity(self.sheave, heave) if derived else heave_velocity
             self._step_error(core, step_size, heave, velocity, derived, heave_acceleration)
-        return warnings + self.step_warnings(status, step_size)
+        return self.step_warnings(status | payout_status, step_size)
 
     def step_warnings(self, status: int, step_size: float) -> list[tuple[str, str]]:
         """The warnings of ``full_step``'s status of a step of ``step_size`` s just taken
-        (by ``step`` or the FMU's native step): the solver's first Newton failure
+        (by ``step`` or the FMU's native step): the pay-out inputs' mismatch
+        (``winch.payout_rate``, ``PAYOUT_MISMATCH``), the solver's first Newton failure
         (``solver.newton_failures``), the velocity check's failed window
         (``ship.heave_velocity``), as (variable name, text) pairs."""
         warnings = []
-        if status & ~VELOCITY_MISMATCH == _FIRST_NEWTON_FAILURE:
+        if status & PAYOUT_MISMATCH:
+            warnings.append(("winch.payout_rate", tether_payout.mismatch_warning(self.payout_report)))
+        if status & ~(VELOCITY_MISMATCH | PAYOUT_MISMATCH) == _FIRST_NEWTON_FAILURE:
             n_sub, dt = self._substeps(step_size)
             warnings.append(("solver.newton_failures", (
                 f"the tether solver's Newton iteration reached its limit of {NEWTON_MAX_ITER} iterations "
@@ -535,6 +557,14 @@ class TetherCageModel:
         if status & VELOCITY_MISMATCH:
             warnings.append(("ship.heave_velocity", self._velocity_warning()))
         return warnings
+
+    def prepare_payout(self, step_size: float, payout: float, rate: float, resized: bool) -> int:
+        """``payout_preparation`` (``tether_payout.prepare``) over this model's arrays: the
+        step's inputs (s, m, m/s), ``resized`` after the split or merge it asked for.
+        Returns its status."""
+        return payout_preparation(step_size, payout, rate, resized, self.prm, self.host, self.payout_constants,
+                                  self.payout_report, self.u, self.v, self.el, self.fext, self.mdiag, self.moff,
+                                  self.st, self.force, self.tens, self.wk, self.pay)
 
     def step_arrays(self) -> tuple:
         """The model's arrays in the order of ``full_step``'s arguments (its shapes:
@@ -767,7 +797,7 @@ class TetherCageModel:
         trip at the deployed length the state holds now (``pay[PAY_OFFSET]``), the length a
         ``step`` or ``run`` starts from. One definition for ``reset``, ``set_state``, ``step``
         and ``run``, so a restored state continues bit for bit."""
-        self.prm[K.P_SNAP_MERGE] = tether_payout.snap_merge_time(self.payout_geometry, self.pay.item(_PAY_OFFSET))
+        self.prm[K.P_SNAP_MERGE] = tether_payout.snap_window(self.payout_constants, self.pay.item(_PAY_OFFSET))
 
     @staticmethod
     def state_to_bytes(state: dict[str, np.ndarray]) -> bytes:

@@ -60,12 +60,13 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from math import isfinite as _isfinite
+import math
 
 import numpy as np
 from scipy.optimize import brentq
 
 from models.errors import InputError
+from models.jit import njit
 from models.tether import tether_kernel as K
 from models.tether.tether_analytic import wave_speed
 from models.tether.tether_layout import TetherLayout
@@ -230,95 +231,209 @@ def merge_top(model, nominal: float) -> None:
     _reallocate(model, model.n_elements - 1)
 
 
-def check_payout(geometry: PayoutGeometry, step_size: float, payout: float, rate: float) -> None:
-    """Raise ``InputError`` naming ``winch.payout`` when the step would take the deployed
-    length below the minimum (or pay-out cannot act on this tether)."""
-    if geometry.unsupported:
-        raise InputError("winch.payout", geometry.unsupported)
-    start = geometry.initial_length + payout
-    end = start + rate * step_size
-    if min(start, end) < geometry.minimum_length:
-        via = "" if start < geometry.minimum_length else f" with winch.payout_rate = {rate:g} m/s by the step's end"
-        raise InputError("winch.payout", (
-            f"{payout:g} m takes the deployed length to {min(start, end):.6g} m{via}, below the minimum "
-            f"{geometry.minimum_length:.6g} m (the segments below the top one plus two elements of "
-            f"{geometry.nominal:.6g} m or tether.length if shorter, and no shorter than solver.max_step "
-            "allows)"))
+# ``prepare``'s pay-out constants (``constants_array``, from ``PayoutGeometry``): l_nom (m),
+# the deployed length at the start (m), its minimum (m), the elements of the top segment
+# and of the whole tether at the start, the strain-wave round trip at the start (s), the
+# strain-wave speed (m/s), 1.0 when pay-out cannot act on the layout
+G_NOMINAL, G_INITIAL_LENGTH, G_MINIMUM_LENGTH, G_TOP_ELEMENTS, G_INITIAL_ELEMENTS, G_ROUND_TRIP, G_WAVE_SPEED, \
+    G_UNSUPPORTED = range(8)
+N_CONSTANTS = 8
+
+# ``prepare``'s figures of the step (``report``, for the messages): the inputs winch.payout
+# (m) and winch.payout_rate (m/s), the integrated pay-out before the step (m), its
+# mismatch to winch.payout (m), the step's rate R_eff (m/s), the mismatch tolerance (m),
+# the deployed lengths at the start and the end of the step (m)
+R_PAYOUT, R_RATE, R_OFFSET, R_MISMATCH, R_EFFECTIVE, R_TOLERANCE, R_START, R_END = range(8)
+N_REPORT = 8
+
+# ``prepare``'s status: made (0, or MISMATCH: the position/rate mismatch warning is due);
+# RESIZE: the top element must be split or merged first, nothing changed; an input error
+# (>= FIRST_ERROR: the input, why), nothing changed
+MISMATCH, RESIZE = 1, 2
+FIRST_ERROR = 4
+PAYOUT_NOT_FINITE, RATE_NOT_FINITE, RATE_TOO_FAST, RATE_TOO_LONG, JUMP_NOT_FINITE, JUMP_TOO_FAST, JUMP_TOO_LONG, \
+    UNSUPPORTED, TOO_SHORT = range(FIRST_ERROR, FIRST_ERROR + 9)
 
 
-def check_rates(speed: float, nominal: float, step_size: float, payout: float, rate: float, offset: float) -> None:
-    """Raise ``InputError`` naming the pay-out input the model cannot represent (NaN and
-    inf included; ``tether_bounds``): ``winch.payout_rate`` beyond the speed bound
-    ``speed`` (m/s) or paying out more than one nominal element (``nominal``, m) in the
-    step; ``winch.payout`` whose jump from the integrated pay-out ``offset`` (m) asks
-    the step's rate ``R_eff`` (module docstring) to do either."""
-    if not _isfinite(payout):
-        raise InputError("winch.payout", f"must be finite, got {payout!r}")
-    effective = rate + (payout - offset) / step_size
-    for name, value in (("winch.payout_rate", rate), ("winch.payout", effective)):
-        if abs(value) <= speed and abs(value) * step_size <= nominal:
-            continue
-        if not _isfinite(value):
-            raise InputError(name, f"must be finite, got {value!r}")
-        subject = (f"{rate:g} m/s" if name == "winch.payout_rate" else
-                   f"{payout:g} m is {payout - offset:.6g} m from the pay-out integrated so far, a rate of "
-                   f"{effective:g} m/s over the step of {step_size:g} s")
-        if abs(value) > speed:
-            raise InputError(name, (
-                f"{subject}, beyond the ±{speed:.4g} m/s the model can represent (the speed whose drag alone "
-                "strains the tether by 1, or the strain-wave speed); check its units and where it comes from"))
-        raise InputError(name, (
-            f"{subject}, which pays out {abs(value) * step_size:.4g} m in the step of {step_size:g} s, more "
-            f"than one element of {nominal:.4g} m (the top element is split and merged between steps): make "
-            "the communication step shorter"))
+def constants_array(geometry: PayoutGeometry) -> np.ndarray:
+    """``prepare``'s constants (``G_*``) of ``geometry``."""
+    g = geometry
+    return np.array([g.nominal, g.initial_length, g.minimum_length, g.top_elements, g.initial_elements,
+                     g.round_trip, g.wave_speed, 1.0 if g.unsupported else 0.0])
 
 
-def prepare_step(model, geometry: PayoutGeometry, step_size: float, payout: float, rate: float) -> list:
-    """Before a step with pay-out: the step's rate ``R_eff`` (module docstring) into
-    ``pay[PAY_RATE]``, the frame's velocity change taken out of ``v`` (changes below
-    ``RATE_RESOLUTION``, rounding, are not made), the top element split or merged to stay
-    within its bounds over the step, the forces the step starts from recomputed if
-    anything changed. Returns the warnings (name, text). Inputs it cannot use raise
-    ``InputError`` before anything changed (``check_rates``, ``check_payout``)."""
-    check_rates(model.bounds.speed, geometry.nominal, step_size, payout, rate, model.pay.item(K.PAY_OFFSET))
-    check_payout(geometry, step_size, payout, rate)
-    pay = model.pay
-    top, offset, frame_rate, input_rate, _, warned = pay.tolist()
+@njit
+def snap_window(constants, offset):
+    """Strain-wave round trip (s) at the deployed length ``initial + offset`` (m; the snap
+    counter's echo window)."""
+    return constants[G_ROUND_TRIP] + 2.0 * offset / constants[G_WAVE_SPEED]
+
+
+@njit
+def merge_due(top, effective, step_size, n, constants):
+    """The top element (``top`` m long now, of ``n``) must merge with the next before a step
+    of ``step_size`` s at the rate ``effective`` (m/s): it would get shorter than
+    ``MERGE_FRACTION``·l_nom, and the top segment has two elements or more to merge."""
+    return (min(top, top + effective * step_size) < MERGE_FRACTION * constants[G_NOMINAL]
+            and constants[G_TOP_ELEMENTS] + n - constants[G_INITIAL_ELEMENTS] >= 2.0)
+
+
+@njit
+def split_due(top, constants):
+    """The top element (``top`` m long now) must be split before the step: it is longer
+    than ``SPLIT_FRACTION``·l_nom."""
+    return top > SPLIT_FRACTION * constants[G_NOMINAL]
+
+
+@njit
+def _rate_check(value, speed, step_size, nominal, first):
+    """0 when the rate ``value`` (m/s) is within ``speed`` and pays out at most one element
+    ``nominal`` (m) in the step, else ``first`` (not finite), ``first`` + 1 (too fast) or
+    ``first`` + 2 (more than an element)."""
+    if abs(value) <= speed and abs(value) * step_size <= nominal:
+        return 0
+    if not math.isfinite(value):
+        return first
+    return first + 1 if abs(value) > speed else first + 2
+
+
+@njit
+def prepare(step_size, payout, rate, speed, resized, sheave_velocity, sheave_acceleration, constants, report,
+            u, v, el, fext, mdiag, moff, prm, st, force, tens, wk, pay):
+    """The compiled preparation of a step with pay-out (module docstring; the step of the
+    Python path, ``prepare_step``, and of the FMU's native step): ``step_size`` s,
+    ``payout`` m and ``rate`` m/s the inputs, ``speed`` the speed bound (m/s,
+    ``tether_bounds``), ``sheave_velocity`` and ``sheave_acceleration`` the sheave's at
+    the end of the last step (up, m/s, m/s²).
+
+    Checks first, changing nothing when one fails (status >= ``FIRST_ERROR``, figures in
+    ``report``, ``R_*``): ``winch.payout`` not finite; ``winch.payout_rate`` and then
+    ``R_eff`` beyond ``speed`` or paying out more than one nominal element in the step
+    (``_rate_check``); pay-out unsupported by the layout or the deployed length below its
+    minimum at the start or the end of the step. Then, unless ``resized``, returns
+    ``RESIZE`` (nothing changed) when the top element must be split or merged first
+    (``merge_due``, ``split_due``: the caller makes them, ``prepare_step``, and calls
+    again with ``resized`` true). Else makes the step's preparation: the mismatch
+    warning's flag (``MISMATCH`` returned when it is due: ``|P − P_model|`` beyond
+    ``SYNC_TOLERANCE`` plus the rate change times H, once), the frame's velocity change
+    taken out of ``v`` (changes below ``RATE_RESOLUTION`` not made), ``pay``'s rates,
+    the forces the step starts from when anything changed (``resized`` or the rate) and
+    the snap counter's echo window at the deployed length (``snap_window``)."""
+    offset = pay[K.PAY_OFFSET]
     mismatch = payout - offset
-    warnings = []
-    tolerance = SYNC_TOLERANCE + abs(rate - input_rate) * step_size
-    if abs(mismatch) > tolerance and not warned:
-        pay[K.PAY_WARNED] = 1.0
-        warnings.append(("winch.payout_rate", (
-            f"winch.payout ({payout:g} m) differs by {mismatch:.3g} m (tolerance {tolerance:.3g} m) from the "
-            f"pay-out integrated from winch.payout_rate ({offset:g} m); the deployed length follows "
-            "winch.payout, the rate only shapes the path within a step. Connect both, winch.payout_rate "
-            "(m/s) being the time derivative of winch.payout (m). (Warned once.)")))
+    nominal = constants[G_NOMINAL]
+    report[R_PAYOUT], report[R_RATE], report[R_OFFSET], report[R_MISMATCH] = payout, rate, offset, mismatch
+    if not math.isfinite(payout):
+        return PAYOUT_NOT_FINITE
     effective = rate + mismatch / step_size
+    report[R_EFFECTIVE] = effective
+    status = _rate_check(rate, speed, step_size, nominal, RATE_NOT_FINITE)
+    if status == 0:
+        status = _rate_check(effective, speed, step_size, nominal, JUMP_NOT_FINITE)
+    if status != 0:
+        return status
+    if constants[G_UNSUPPORTED] != 0.0:
+        return UNSUPPORTED
+    start = constants[G_INITIAL_LENGTH] + payout
+    end = start + rate * step_size
+    report[R_START], report[R_END] = start, end
+    if min(start, end) < constants[G_MINIMUM_LENGTH]:
+        return TOO_SHORT
+    top, frame_rate, input_rate = pay[K.PAY_TOP], pay[K.PAY_RATE], pay[K.PAY_INPUT_RATE]
+    tolerance = SYNC_TOLERANCE + abs(rate - input_rate) * step_size
+    report[R_TOLERANCE] = tolerance
     jump = effective - frame_rate
     if abs(jump) <= RATE_RESOLUTION:
         effective, jump = frame_rate, 0.0
-    nominal = geometry.nominal
-    changed = False
-    while (min(top, top + effective * step_size) < MERGE_FRACTION * nominal
-           and geometry.top_elements + model.n_elements - geometry.initial_elements >= 2):
-        merge_top(model, nominal)
-        top, changed = pay.item(K.PAY_TOP), True
-    splits = 0
-    while top > SPLIT_FRACTION * nominal:
-        split_top(model, nominal)
-        top, changed, splits = pay.item(K.PAY_TOP), True, splits + 1
+    report[R_EFFECTIVE] = effective
+    if not resized and (merge_due(top, effective, step_size, tens.shape[0], constants) or split_due(top, constants)):
+        return RESIZE
+    status = 0
+    if abs(mismatch) > tolerance and pay[K.PAY_WARNED] == 0.0:
+        pay[K.PAY_WARNED] = 1.0
+        status = MISMATCH
     if jump != 0.0:
-        model.v[1:] -= jump
-        changed = True
+        for i in range(1, u.shape[0]):
+            v[i] -= jump
     pay[K.PAY_RATE] = effective
     pay[K.PAY_INPUT_RATE] = rate
     pay[K.PAY_ACTIVE] = 1.0
-    if changed:
-        model.refresh_forces()
+    if resized or jump != 0.0:
+        K.refresh_forces(effective - sheave_velocity, -sheave_acceleration, u, v, el, fext, mdiag, moff, prm, st,
+                         force, tens, wk)
+    prm[K.P_SNAP_MERGE] = snap_window(constants, offset)
+    return status
+
+
+def prepare_step(model, geometry: PayoutGeometry, step_size: float, payout: float, rate: float) -> int:
+    """Before a step of the Python path with pay-out: ``prepare`` (``model.prepare_payout``),
+    the top element split or merged to stay within its bounds over the step when it asks
+    (then ``prepare`` again, and the nodes a split made moved to equilibrium,
+    ``equilibrate_new_nodes``). Returns ``prepare``'s status (0 or ``MISMATCH``: the
+    warning ``mismatch_warning`` is due). Inputs it cannot use raise ``InputError``
+    (``payout_error``) before anything changed."""
+    status = model.prepare_payout(step_size, payout, rate, False)
+    if status >= FIRST_ERROR:
+        raise payout_error(status, model.payout_report, geometry, model.bounds.speed, step_size)
+    if status != RESIZE:
+        return status
+    constants, pay = model.payout_constants, model.pay
+    effective = model.payout_report.item(R_EFFECTIVE)
+    while merge_due(pay.item(K.PAY_TOP), effective, step_size, model.n_elements, constants):
+        merge_top(model, geometry.nominal)
+    splits = 0
+    while split_due(pay.item(K.PAY_TOP), constants):
+        split_top(model, geometry.nominal)
+        splits += 1
+    status = model.prepare_payout(step_size, payout, rate, True)
     if splits:
         equilibrate_new_nodes(model, splits)
-    return warnings
+    return status
+
+
+def payout_error(status: int, report: np.ndarray, geometry: PayoutGeometry, speed: float,
+                 step_size: float) -> InputError:
+    """The ``InputError`` naming the pay-out input of ``prepare``'s error ``status`` (its
+    ``report``; ``speed``: the speed bound, m/s; ``step_size``, s)."""
+    payout, rate, offset, mismatch, effective, _, start, end = report.tolist()
+    if status == PAYOUT_NOT_FINITE:
+        return InputError("winch.payout", f"must be finite, got {payout!r}")
+    if status == UNSUPPORTED:
+        return InputError("winch.payout", geometry.unsupported)
+    if status == TOO_SHORT:
+        shortest = min(start, end)
+        via = "" if start < geometry.minimum_length else f" with winch.payout_rate = {rate:g} m/s by the step's end"
+        return InputError("winch.payout", (
+            f"{payout:g} m takes the deployed length to {shortest:.6g} m{via}, below the minimum "
+            f"{geometry.minimum_length:.6g} m (the segments below the top one plus two elements of "
+            f"{geometry.nominal:.6g} m or tether.length if shorter, and no shorter than solver.max_step "
+            "allows)"))
+    of_rate = status < JUMP_NOT_FINITE
+    name, value = ("winch.payout_rate", rate) if of_rate else ("winch.payout", effective)
+    why = status - (RATE_NOT_FINITE if of_rate else JUMP_NOT_FINITE)
+    if why == 0:
+        return InputError(name, f"must be finite, got {value!r}")
+    subject = (f"{rate:g} m/s" if of_rate else
+               f"{payout:g} m is {mismatch:.6g} m from the pay-out integrated so far, a rate of "
+               f"{effective:g} m/s over the step of {step_size:g} s")
+    if why == 1:
+        return InputError(name, (
+            f"{subject}, beyond the ±{speed:.4g} m/s the model can represent (the speed whose drag alone "
+            "strains the tether by 1, or the strain-wave speed); check its units and where it comes from"))
+    return InputError(name, (
+        f"{subject}, which pays out {abs(value) * step_size:.4g} m in the step of {step_size:g} s, more "
+        f"than one element of {geometry.nominal:.4g} m (the top element is split and merged between steps): "
+        "make the communication step shorter"))
+
+
+def mismatch_warning(report: np.ndarray) -> str:
+    """The text of the position/rate mismatch warning (``prepare``'s ``MISMATCH``; its
+    ``report``), logged under ``winch.payout_rate``."""
+    payout, _, offset, mismatch, _, tolerance, _, _ = report.tolist()
+    return (f"winch.payout ({payout:g} m) differs by {mismatch:.3g} m (tolerance {tolerance:.3g} m) from the "
+            f"pay-out integrated from winch.payout_rate ({offset:g} m); the deployed length follows "
+            "winch.payout, the rate only shapes the path within a step. Connect both, winch.payout_rate "
+            "(m/s) being the time derivative of winch.payout (m). (Warned once.)")
 
 
 def equilibrate_new_nodes(model, count: int) -> None:
@@ -360,9 +475,3 @@ def hold(model) -> None:
         model.v[1:] += pay[K.PAY_RATE]
         pay[K.PAY_RATE] = 0.0
         model.refresh_forces()
-
-
-def snap_merge_time(geometry: PayoutGeometry, offset: float) -> float:
-    """Strain-wave round trip (s) at the deployed length ``initial + offset`` (the snap
-    counter's echo window)."""
-    return geometry.round_trip + 2.0 * offset / geometry.wave_speed
