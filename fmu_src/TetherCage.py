@@ -13,7 +13,8 @@ Pay-out (launch and recovery; ``models/tether/tether_payout.py``): the inputs
 deployed tether) and ``winch.payout_rate`` (m/s, + pays out) are, like the sheave inputs,
 values at the START of the step: the rate is held over the step and the position
 re-synchronises (the model's pay-out at the end of the step is ``winch.payout +
-winch.payout_rate·H``; when the two disagree the position wins and a warning is logged
+winch.payout_rate·H``, a step shorter than the one before making its share of the
+correction only; when the two disagree the position wins and a warning is logged
 once). The output ``tether.deployed_length`` (m, unstretched) is ``tether.length`` (the
 length deployed at the start) plus the pay-out. Left unconnected (both 0) the FMU
 behaves exactly as with a fixed length. A pay-out below the minimum deployed length, or

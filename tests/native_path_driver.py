@@ -9,7 +9,8 @@ Paths: ``native``, ``python`` (``$TETHERSIM_NATIVE`` = 0 for the instance), ``pa
 serialised there, then a second instance on the other path deserialises it and runs the
 second half (the first instance's second half is recorded as well).
 
-Scenarios: ``SCENARIOS`` (TetherCage.fmu), ``WINCH_SCENARIOS`` (Winch.fmu). Prints one line ``RESULT`` + JSON: every output after every step as hex floats (bit for bit), the
+Scenarios: ``SCENARIOS`` (TetherCage.fmu), ``WINCH_SCENARIOS`` (Winch.fmu); step k from
+k·``DT`` of ``step_size`` (``DT`` but for the ``tiny_*`` scenarios' last step). Prints one line ``RESULT`` + JSON: every output after every step as hex floats (bit for bit), the
 statuses, the log messages (status >= warning) and, per instance, the steps the native
 path and Python took (``tethersim_native_counts`` of the entry library).
 """
@@ -79,6 +80,20 @@ def launch(t):
     return out + back, rate + back_rate
 
 
+TINY_STEP = 1e-11
+"""The last step of the ``tiny_*`` scenarios (s): a master's closing step (OMSimulator's 6.7e-12 s)."""
+
+
+def tiny_last(ahead):
+    """The 100 m case's inputs paying out at 1 m/s from 1 s (2 s ramps), winch.payout
+    ``ahead`` m ahead of its integral at 6 s (the last step, ``TINY_STEP`` long)."""
+    def inputs(t):
+        out, rate = ramped(t, 1.0, 10.0, 1.0, ramp=2.0)
+        return {**dict(zip(SHEAVE, wave(0.5, 6.5, t))), "winch.payout": out + (ahead if t >= 6.0 else 0.0),
+                "winch.payout_rate": rate}
+    return inputs
+
+
 SCENARIOS = {
     # name: parameters, steps, inputs at t -> {name: value}
     "regular": ({}, 3000, lambda t: dict(zip(SHEAVE, wave(1.0, 6.5, t)))),
@@ -94,6 +109,8 @@ SCENARIOS = {
     "payout": ({"tether.length": 100.0, "tether.elements": 50}, 5000,
                lambda t: {**dict(zip(SHEAVE, wave(0.5, 6.5, t))), **dict(zip(WINCH, payout(t)))}),
     "launch": ({}, 20000, lambda t: {**dict(zip(SHEAVE, wave(0.5, 6.5, t))), **dict(zip(WINCH, launch(t)))}),
+    "tiny_last_step": ({"tether.length": 100.0, "tether.elements": 50}, 601, tiny_last(1e-4)),
+    "tiny_step_jump": ({"tether.length": 100.0, "tether.elements": 50}, 601, tiny_last(1000.0)),
     "bad_input": ({}, 300, lambda t: dict(zip(SHEAVE, wave(1.0, 6.5, t) if t < 2.0 else (math.nan, 0.0, 0.0)))),
 }
 WINCH_SCENARIOS = {   # Winch.fmu: heave compensation of a 2 m, 8 s heave with a swinging line pull, then a NaN
@@ -102,6 +119,13 @@ WINCH_SCENARIOS = {   # Winch.fmu: heave compensation of a 2 m, 8 s heave with a
     "winch_bad_input": ({}, 300, lambda t: {**dict(zip(AFRAME, wave(2.0, 8.0, t))),
                                             "tension.top": 9e4 if t < 2.0 else math.inf}),
 }
+
+
+def step_size(scenario, k):
+    """The size (s) of step k (from k·DT) of ``scenario``: DT, but ``TINY_STEP`` for the
+    last of the ``tiny_*`` scenarios."""
+    last = scenario.startswith("tiny_") and k == SCENARIOS[scenario][1] - 1
+    return TINY_STEP if last else DT
 
 
 def hexes(values):
@@ -114,6 +138,7 @@ class Run:
         self.md = self.host.md
         self.vr = {name: v.valueReference for name, v in self.host.vars.items()}
         self.params, self.steps, self.inputs = {**SCENARIOS, **WINCH_SCENARIOS}[scenario]
+        self.scenario = scenario
         self.outputs = OUTPUTS[self.md.coSimulation.modelIdentifier]
         self.log = []
 
@@ -143,7 +168,7 @@ class Run:
             t = k * DT
             values = self.inputs(t)
             fmu.setReal([self.vr[n] for n in values], list(values.values()))
-            status = fmu.dll.fmi2DoStep(fmu.component, t, DT, 1)   # the status itself (fmi2Warning too)
+            status = fmu.dll.fmi2DoStep(fmu.component, t, step_size(self.scenario, k), 1)   # fmi2Warning too
             statuses.append(status)
             if status > 1:
                 break

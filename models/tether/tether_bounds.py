@@ -14,7 +14,8 @@ FMU, a host feeding garbage. For ROPOS at the defaults (1730 m):
 * ``ship.heave``, |h| ≤ ``heave`` = the deployed length at the start (1730 m): a sheave
   moved by more than the tether is long would take the cage out of the water.
 * ``ship.heave_velocity``, ``winch.payout_rate`` and the pay-out's rate with its position
-  re-synchronised (a jump of ``winch.payout`` within one step), |V| ≤ ``speed`` = the
+  re-synchronised (a jump of ``winch.payout`` within one step, or the step before if
+  that was longer: ``tether_payout.prepare``), |V| ≤ ``speed`` = the
   speed whose steady drag, cage (the larger of its up and down coefficients) and tether
   (tangential, the whole length at the start), strains the tether by 1:
   √(EA/(C_cage + ½ρ·D·C_DT·L)) = 72.4 m/s; and never above the strain-wave speed

@@ -47,7 +47,8 @@ Interface conventions (what the FMU and the harness see):
   tether paid out since the start, + lengthens the deployed tether; the FMU's
   ``winch.payout``) and ``payout_rate`` (m/s, + pays out; ``winch.payout_rate``), values
   at the start of the step: the rate is held over the step and the position
-  re-synchronises (the pay-out at the end of the step is ``payout + payout_rate·H``).
+  re-synchronises (the pay-out at the end of the step is ``payout + payout_rate·H``; a
+  step shorter than the one before makes its share of the correction, ``tether_payout``).
   The frame then moves with the material at the sheave (sheave velocity + pay-out
   rate), the top element lengthens, and is split or merged to keep the element lengths
   within bounds (the element count, ``n_elements``, follows the deployed length). Both
@@ -301,9 +302,12 @@ def payout_preparation(step_size, payout, rate, resized, prm, host, constants, r
     """``tether_payout.prepare`` with the model's speed bound and the sheave's motion at the
     end of the last step (``host``): the pay-out's preparation of a step, run by
     ``TetherCageModel.prepare_payout`` (the Python path) and by the FMU's native step, so
-    both give the same bits."""
+    both give the same bits; the last step's size for the re-synchronisation (0 before
+    the first step)."""
+    previous_step = host[_H_PREV_STEP] if host[_H_HAS_PREV] != 0.0 else 0.0
     return tether_payout.prepare(step_size, payout, rate, prm[_P_SPEED_MAX], resized, host[_H_VEL], host[_H_ACC],
-                                 constants, report, u, v, el, fext, mdiag, moff, prm, st, force, tens, wk, pay)
+                                 previous_step, constants, report, u, v, el, fext, mdiag, moff, prm, st, force, tens,
+                                 wk, pay)
 
 
 _full_step_entry = None

@@ -10,9 +10,12 @@ leaves it with the sheave's velocity plus the constant rate ``R_eff = R + (P −
 the rate input held over the step, plus the re-synchronisation of the position, where
 ``P_model`` is the pay-out the model has integrated so far. The model's pay-out at the end
 of the step is so exactly ``P + R·H`` whatever it was before: the position input wins
-and the rate gives the path inside the step. A host whose position and rate agree
-(P integrated from R by the trapezoidal rule) gives ``R_eff`` = 1.5·R_n − 0.5·R_{n−1},
-the rate at the middle of the step to second order. When they disagree by more than
+and the rate gives the path inside the step. A step shorter than the one before divides
+the mismatch by the step before instead (``prepare``: T = max(H, previous step)) and so
+makes its share H/T of the correction, the next step the rest: a master's closing step
+of picoseconds would otherwise turn a lag of 1e-4 m into a rate of 1e7 m/s. A host
+whose position and rate agree (P integrated from R by the trapezoidal rule) gives
+``R_eff`` = 1.5·R_n − 0.5·R_{n−1}, the rate at the middle of the step to second order. When they disagree by more than
 ``SYNC_TOLERANCE`` plus the step's rate change times H (e.g. only one of the two
 connected) the step warns once (``winch.payout_rate``): with the position alone the
 length follows it one step late; with the rate alone the deployed length cannot change.
@@ -242,9 +245,10 @@ N_CONSTANTS = 8
 # ``prepare``'s figures of the step (``report``, for the messages): the inputs winch.payout
 # (m) and winch.payout_rate (m/s), the integrated pay-out before the step (m), its
 # mismatch to winch.payout (m), the step's rate R_eff (m/s), the mismatch tolerance (m),
-# the deployed lengths at the start and the end of the step (m)
-R_PAYOUT, R_RATE, R_OFFSET, R_MISMATCH, R_EFFECTIVE, R_TOLERANCE, R_START, R_END = range(8)
-N_REPORT = 8
+# the deployed lengths at the start and the end of the step (m), the time T the mismatch
+# is re-synchronised over (s)
+R_PAYOUT, R_RATE, R_OFFSET, R_MISMATCH, R_EFFECTIVE, R_TOLERANCE, R_START, R_END, R_RESYNC = range(9)
+N_REPORT = 9
 
 # ``prepare``'s status: made (0, or MISMATCH: the position/rate mismatch warning is due);
 # RESIZE: the top element must be split or merged first, nothing changed; an input error
@@ -298,13 +302,22 @@ def _rate_check(value, speed, step_size, nominal, first):
 
 
 @njit
-def prepare(step_size, payout, rate, speed, resized, sheave_velocity, sheave_acceleration, constants, report,
-            u, v, el, fext, mdiag, moff, prm, st, force, tens, wk, pay):
+def prepare(step_size, payout, rate, speed, resized, sheave_velocity, sheave_acceleration, previous_step, constants,
+            report, u, v, el, fext, mdiag, moff, prm, st, force, tens, wk, pay):
     """The compiled preparation of a step with pay-out (module docstring; the step of the
     Python path, ``prepare_step``, and of the FMU's native step): ``step_size`` s,
     ``payout`` m and ``rate`` m/s the inputs, ``speed`` the speed bound (m/s,
     ``tether_bounds``), ``sheave_velocity`` and ``sheave_acceleration`` the sheave's at
-    the end of the last step (up, m/s, m/s²).
+    the end of the last step (up, m/s, m/s²), ``previous_step`` the last step's size (s;
+    0 before the first step).
+
+    Re-synchronisation over ``T = max(step_size, previous_step)``: ``R_eff = R + (P −
+    P_model)/T``. A step no shorter than the one before (every step of a fixed-step host)
+    ends at exactly ``P + R·H``; a shorter one makes its share H/T of the correction and
+    leaves the rest to the next step. So a master's closing step of picoseconds
+    (OMSimulator's 6.7e-12 s) with the winch's pay-out 1e-4 m ahead asks 1e-2 m/s, not
+    1.5e7 m/s; a jump of the pay-out no step could make is refused as before (its rate
+    over T beyond the speed bound).
 
     Checks first, changing nothing when one fails (status >= ``FIRST_ERROR``, figures in
     ``report``, ``R_*``): ``winch.payout`` not finite; ``winch.payout_rate`` and then
@@ -325,8 +338,9 @@ def prepare(step_size, payout, rate, speed, resized, sheave_velocity, sheave_acc
     report[R_PAYOUT], report[R_RATE], report[R_OFFSET], report[R_MISMATCH] = payout, rate, offset, mismatch
     if not math.isfinite(payout):
         return PAYOUT_NOT_FINITE
-    effective = rate + mismatch / step_size
-    report[R_EFFECTIVE] = effective
+    resync = max(step_size, previous_step)
+    effective = rate + mismatch / resync
+    report[R_EFFECTIVE], report[R_RESYNC] = effective, resync
     status = _rate_check(rate, speed, step_size, nominal, RATE_NOT_FINITE)
     if status == 0:
         status = _rate_check(effective, speed, step_size, nominal, JUMP_NOT_FINITE)
@@ -395,7 +409,7 @@ def payout_error(status: int, report: np.ndarray, geometry: PayoutGeometry, spee
                  step_size: float) -> InputError:
     """The ``InputError`` naming the pay-out input of ``prepare``'s error ``status`` (its
     ``report``; ``speed``: the speed bound, m/s; ``step_size``, s)."""
-    payout, rate, offset, mismatch, effective, _, start, end = report.tolist()
+    payout, rate, offset, mismatch, effective, _, start, end, resync = report.tolist()
     if status == PAYOUT_NOT_FINITE:
         return InputError("winch.payout", f"must be finite, got {payout!r}")
     if status == UNSUPPORTED:
@@ -413,9 +427,11 @@ def payout_error(status: int, report: np.ndarray, geometry: PayoutGeometry, spee
     why = status - (RATE_NOT_FINITE if of_rate else JUMP_NOT_FINITE)
     if why == 0:
         return InputError(name, f"must be finite, got {value!r}")
+    over = (f"the step of {step_size:g} s" if resync == step_size else
+            f"{resync:g} s, the step before (this step: {step_size:g} s)")
     subject = (f"{rate:g} m/s" if of_rate else
                f"{payout:g} m is {mismatch:.6g} m from the pay-out integrated so far, a rate of "
-               f"{effective:g} m/s over the step of {step_size:g} s")
+               f"{effective:g} m/s over {over}")
     if why == 1:
         return InputError(name, (
             f"{subject}, beyond the ±{speed:.4g} m/s the model can represent (the speed whose drag alone "
@@ -429,7 +445,7 @@ def payout_error(status: int, report: np.ndarray, geometry: PayoutGeometry, spee
 def mismatch_warning(report: np.ndarray) -> str:
     """The text of the position/rate mismatch warning (``prepare``'s ``MISMATCH``; its
     ``report``), logged under ``winch.payout_rate``."""
-    payout, _, offset, mismatch, _, tolerance, _, _ = report.tolist()
+    payout, _, offset, mismatch, _, tolerance, _, _, _ = report.tolist()
     return (f"winch.payout ({payout:g} m) differs by {mismatch:.3g} m (tolerance {tolerance:.3g} m) from the "
             f"pay-out integrated from winch.payout_rate ({offset:g} m); the deployed length follows "
             "winch.payout, the rate only shapes the path within a step. Connect both, winch.payout_rate "
