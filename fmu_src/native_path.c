@@ -8,7 +8,8 @@
  * the arrays were reallocated. While armed:
  *  - fmi2SetReal of registered inputs writes the input array;
  *  - fmi2DoStep runs the compiled step; when it declines (code 0: an input to reject, a
- *    pay-out, anything it does not cover; it changed nothing) the call goes to Python,
+ *    step that changes the model's arrays (TetherCage's split or merge of the top
+ *    element), anything it does not cover) the call goes to Python,
  *    which takes the step as always (and re-arms);
  *  - after a native step fmi2GetReal/GetInteger/GetBoolean of registered outputs (or
  *    inputs) read the arrays.
