@@ -13,7 +13,8 @@ Pay-out (launch and recovery; ``models/tether/tether_payout.py``): the inputs
 deployed tether) and ``winch.payout_rate`` (m/s, + pays out) are, like the sheave inputs,
 values at the START of the step: the rate is held over the step and the position
 re-synchronises (the model's pay-out at the end of the step is ``winch.payout +
-winch.payout_rate·H``; when the two disagree the position wins and a warning is logged
+winch.payout_rate·H``, a step shorter than the one before making its share of the
+correction only; when the two disagree the position wins and a warning is logged
 once). The output ``tether.deployed_length`` (m, unstretched) is ``tether.length`` (the
 length deployed at the start) plus the pay-out. Left unconnected (both 0) the FMU
 behaves exactly as with a fixed length. A pay-out below the minimum deployed length, or
@@ -22,8 +23,8 @@ a non-finite pay-out input, fails the step (fmi2Error naming the input).
 Native hot path (``fmu_src/native_path.py``): after initialisation the FMU's entry library
 takes the steps without entering Python (``models/tether/native_step.py``: the same
 compiled step as ``TetherCageModel.step``, so the same results bit for bit, the same
-warnings and errors); a pay-out, a rejected input and everything rare go through this
-slave. ``solver.native_step`` = false or the environment variable ``TETHERSIM_NATIVE=0``
+warnings and errors), pay-out included; a split or merge of the top element, a rejected
+input and everything rare go through this slave. ``solver.native_step`` = false or the environment variable ``TETHERSIM_NATIVE=0``
 forces the Python path.
 
 Outputs read in Initialization Mode are those of the model fmi2ExitInitializationMode will
@@ -189,10 +190,8 @@ class TetherCage(Fmi2Slave):
     def _arm(self) -> None:
         """Let the native path take the next steps (``fmu_src/native_path.py``)."""
         if self.native_step and self.native.available:
-            arguments = native_step.arguments(self.model, self.inputs, self.native.outputs, self.derive_velocity,
-                                              self.use_acceleration_input)
-            if arguments:
-                self.native.arm(*arguments)
+            self.native.arm(*native_step.arguments(self.model, self.inputs, self.native.outputs, self.derive_velocity,
+                                                   self.use_acceleration_input))
 
     def _native_warnings(self, code: int, current_time: float, step_size: float) -> None:
         """Log the warnings of a native step (``native_step.native_step``'s ``code``)."""
