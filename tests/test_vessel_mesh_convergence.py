@@ -34,12 +34,14 @@ G = 9.81
 
 # ---------------------------------------------------------------------------- panel rule
 def test_panel_rule_is_the_smaller_of_the_wave_and_the_shape_limits():
-    """min(λ_min/5, a/6) with λ_min = 2πg/ω_max², rounded down to mm (models/vessel/panel_rule.py)."""
+    """min(λ_min/5, a/n) with λ_min = 2πg/ω_max², n = 10 for the cylinder and the box, 6 for
+    the Wigley, rounded down to mm (models/vessel/panel_rule.py)."""
     lam = 2 * math.pi * G / 2.5 ** 2                                         # 9.865 m
     assert panel_rule.shortest_wavelength(2.5) == pytest.approx(lam, rel=1e-12)
-    assert panel_rule.panel_size("cylinder", dict(radius=5.0), 2.5) == 0.833          # R/6 < λ/5
-    assert panel_rule.panel_size("box", dict(length=12.0, beam=5.0), 2.5) == 0.833     # B/6
+    assert panel_rule.panel_size("cylinder", dict(radius=5.0), 2.5) == 0.5            # R/10 < λ/5
+    assert panel_rule.panel_size("box", dict(length=12.0, beam=5.0), 2.5) == 0.5       # B/10
     assert panel_rule.panel_size("wigley", dict(length=69.0), 2.5) == math.floor(lam / 5 * 1000) / 1000
+    assert panel_rule.panel_size("wigley", dict(length=40.0), 2.5) == 1.666            # L/4/6 < λ/5
     assert panel_rule.panel_size("cylinder", dict(radius=50.0), 2.0) == math.floor(2 * math.pi * G / 4 / 5 * 1e3) / 1e3
     with pytest.raises(ValueError, match="omega_max"):
         panel_rule.panel_size("cylinder", dict(radius=5.0), 0.0)
@@ -54,9 +56,9 @@ def test_the_default_ship_is_meshed_by_the_rule():
     a, b = ruled.mesh(), DEFAULT_SHIP.mesh()
     np.testing.assert_array_equal(a.faces, b.faces)
     np.testing.assert_array_equal(a.vertices, b.vertices)
-    fine, how = DEFAULT_SHIP.fine_mesh()
-    assert how == "panel size 1 m instead of 2 m, 24 rows over the draft"
-    assert 3.5 < len(fine.faces) / len(a.faces) < 4.5
+    (fine, how_fine), (coarse, how_coarse) = DEFAULT_SHIP.comparison_meshes()
+    assert (how_fine, how_coarse) == ("panel size 1.414 m, 17 rows", "panel size 2.828 m, 8 rows")
+    assert (len(fine.wetted), len(a.wetted), len(coarse.wetted)) == (2244, 1152, 544)
 
 
 def test_vessel_fmu_options_use_the_rule_unless_a_panel_size_is_given():
@@ -64,7 +66,7 @@ def test_vessel_fmu_options_use_the_rule_unless_a_panel_size_is_given():
     parser = argparse.ArgumentParser()
     add_arguments(parser)
     cylinder = ["--hull", "cylinder", "--radius", "5", "--draft", "10", "--output", "x.fmu"]
-    assert hull_spec(parser.parse_args(cylinder)).panel_size() == 0.833
+    assert hull_spec(parser.parse_args(cylinder)).panel_size() == 0.5
     assert hull_spec(parser.parse_args([*cylinder, "--panel-size", "2"])).panel_size() == 2.0
     assert hull_spec(parser.parse_args(["--output", "x.fmu"])).panel_size() == 1.972
     assert hull_spec(parser.parse_args(cylinder)).tail_omega == 5.0
@@ -85,61 +87,99 @@ def test_subdivided_mesh_has_four_times_the_panels_on_the_same_surface():
 
 
 # ---------------------------------------------------------------------------- convergence report
-def _old_default_report():
-    """The cylinder R 5 m, T 10 m with the old 2 m panels (128 BEM panels) against 1 m."""
+def test_the_first_order_fit_and_the_observed_order():
+    """estimate() on meshes of unequal ratios (h = 0.311, 0.445, 0.597 m, as the cylinder's):
+    f₀ + c·h gives f₀ and its error exactly and the order 1; f₀ + c·h^1.8 the order 1.8 and a
+    first-order error estimate above the true one (the fit is conservative where the
+    convergence is faster); an oscillating sequence no order
+    and the flag; a zero of the coefficient (round-off values) no order and no flag."""
+    from models.vessel.mesh_convergence import estimate
+    h = np.array([0.311, 0.445, 0.597])
+    values = np.column_stack([2.0 + 0.3 * h, 1.0 - 0.2 * h ** 1.8, 1.0 + 0.01 * np.array([1.0, -1.0, 1.0]),
+                              1e-12 * np.array([1.0, -2.0, 3.0])])
+    est = estimate(h, values, own=1, floor=1e-9)
+    assert est["converged"][0] == pytest.approx(2.0, rel=1e-12) and est["error"][0] == pytest.approx(0.3 * 0.445)
+    assert est["order"][0] == pytest.approx(1.0, abs=1e-9) and est["order"][1] == pytest.approx(1.8, abs=1e-9)
+    assert 0.2 * 0.445 ** 1.8 < est["error"][1] < 2.5 * 0.2 * 0.445 ** 1.8
+    assert est["regular"] == [True, True, False, True] and est["order"][2:] == [None, None]
+
+
+def _cylinder_rao(panel_size: float, omega, params, spec):
+    """|heave| and |pitch| RAO (head seas) of the cylinder R 5 m, T 10 m meshed with
+    ``panel_size`` at exactly ``omega``, with its own mass ρV."""
     from models.vessel.hydrodb_build import build_database
-    from models.vessel.mesh_convergence import convergence_report
-    coarse = hulls.cylinder(5.0, 10.0, freeboard=2.0, panel_size=2.0)
-    db = build_database(coarse, (0.0, 0.0, -5.0), np.linspace(0.1, 2.5, 25), [np.pi, np.pi / 2])
-    return db, convergence_report(db, hulls.cylinder(5.0, 10.0, freeboard=2.0, panel_size=1.0), "1 m panels")
+    from models.vessel.rao import frequency_domain_rao
+    from models.vessel.vessel_model import LinearHydrodynamics
+    solved = build_database(hulls.cylinder(5.0, 10.0, panel_size=panel_size), spec.cog, omega, [np.pi])
+    linear = LinearHydrodynamics(solved, replace(params, mass=solved.rho * solved.volume))
+    return np.abs(frequency_domain_rao(linear, omega, np.pi)[:, [2, 4]])
 
 
-def test_built_fmu_bundles_the_convergence_report(tmp_path, capsys):
-    """``tethersim vessel-fmu --hull cylinder --radius 5 --draft 10``: the rule's 0.833 m
-    panels (800 BEM panels) against 0.4165 m (2888), bundled as JSON and text and printed
-    by the build. Measured: largest difference 1.7 % (A44 = A55 at 2.5 rad/s: the
-    rotations converge slowest), A33 1.2 % (the issue's 2 m mesh was 7 % off a converged
-    solution), |X| ≤ 0.9 %. The old 2 m mesh against 1 m is flagged (A33 2.9 %), and the
-    differences scale as the panel size: a constant-panel BEM converges at first order
-    (2.9 % × 0.833/2 = 1.2 %)."""
+def test_built_cylinder_fmu_estimates_its_rao_error_as_an_independent_extrapolation_does(tmp_path, capsys):
+    """``tethersim vessel-fmu --hull cylinder --radius 5 --draft 10``: the rule's 0.5 m
+    panels (1984 wetted panels), its error estimated from 0.3536 m (4048) and 0.7071 m
+    (1104), bundled as JSON and text and printed by the build. Against an independent
+    estimate: the heave and pitch RAO at the report's flank frequencies on two other
+    meshes, 0.833 m and 0.4165 m, extrapolated to zero panel size at first order
+    (R₀ = 2R(h/2) − R(h); at 6 s this agrees with a separately meshed capytaine solution
+    to 0.05 %, docs/vessel.md). Measured: heave at ω = 1.0 rad/s −1.85 % (the report:
+    −2.00 %), 0.7 rad/s +0.40 % (+0.43 %); pitch −0.46 % and −0.89 % (−0.45 %, −0.87 %);
+    the report's largest error 2.6 % (A44 = A55 at 2.5 rad/s, above the target: the
+    report says so)."""
     from harness.cli import main
-    from models.vessel.mesh_convergence import summary
+    from harness.vessel_fmu import add_arguments, hull_spec
     out = tmp_path / "Cylinder.fmu"
-    assert main(["vessel-fmu", "--hull", "cylinder", "--radius", "5", "--draft", "10", "--output", str(out)]) == 0
+    cli = ["vessel-fmu", "--hull", "cylinder", "--radius", "5", "--draft", "10", "--output", str(out)]
+    assert main(cli) == 0
     printed = capsys.readouterr().out
     with zipfile.ZipFile(out) as z:
         report = json.loads(z.read(f"resources/{CONVERGENCE_JSON}"))
         text = z.read(f"resources/{CONVERGENCE_TEXT}").decode()
-    assert "panel size 0.833 m (panel rule)" in printed and text.splitlines()[0] in printed
-    assert text.startswith("mesh convergence: 800 BEM panels against 2888 (panel size 0.4165 m instead of 0.833 m)")
+    assert "panel size 0.5 m (panel rule)" in printed and text.splitlines()[0] in printed
+    assert [m["wetted"] for m in report["meshes"]] == [4048, 1984, 1104] and report["own"] == 1
     rows = {r["quantity"]: r for r in report["rows"]}
-    assert report["converged"] and report["worst_difference"] <= 0.02
-    assert max(r["difference"] for q, r in rows.items() if q.startswith("|X")) < 0.015
     assert {"A66", "|X6|"}.isdisjoint(rows)                                  # axisymmetric: no yaw
+    assert report["worst"] in ("A44", "A55") and 0.02 < report["worst_error"] < 0.03 and not report["converged"]
+    assert "NOT within the 2 % target" in text.splitlines()[0]
+    assert [r["dof"] for r in report["resonances"]] == ["heave", "roll", "pitch"]
 
-    db, old = _old_default_report()
-    old_rows = {r["quantity"]: r for r in old["rows"]}
-    assert not old["converged"] and "NOT within the 2 % target" in summary(old)
-    assert (old["panels"], old["fine_panels"]) == (128, 512) and old["omega"] == pytest.approx([0.6, 1.2, 2.5])
-    np.testing.assert_allclose(old_rows["A33"]["coarse"], db.added_mass[[5, 11, 24], 2, 2])
-    ratio = old_rows["A33"]["difference"] / rows["A33"]["difference"]
-    assert ratio == pytest.approx(2.0 / 0.833, rel=0.25)
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    spec = hull_spec(parser.parse_args(cli[1:]))
+    params = VesselParameters(**parameter_defaults(spec, database(spec, CACHE)))
+    heave, pitch = rows["|RAO heave|"], rows["|RAO pitch|"]
+    omega = np.unique(heave["omega"] + pitch["omega"])
+    coarse, fine = _cylinder_rao(0.833, omega, params, spec), _cylinder_rao(0.4165, omega, params, spec)
+    independent = 2 * fine - coarse
+    for row, dof in ((heave, 0), (pitch, 1)):
+        at = np.searchsorted(omega, row["omega"])
+        mine = np.array(row["values"][report["own"]])
+        actual = mine / independent[at, dof] - 1
+        estimated = mine / np.array(row["converged"]) - 1
+        assert np.abs(actual).max() > 0.004
+        np.testing.assert_allclose(estimated, actual, atol=0.1 * np.abs(actual).max())
+    assert np.abs(np.array(heave["values"][report["own"]]) / independent[np.searchsorted(omega, heave["omega"]), 0]
+                  - 1).max() < 0.02
 
 
 def test_default_vessel_fmu_states_its_convergence(vessel_fmu):
-    """Vessel.fmu (the default ship, 1152 graded wetted BEM panels against the same law's
-    4512): every dof within the 2 % target (measured: largest 1.70 % A66, roll 1.35 %
-    |X4|, sway 0.85 % A22; surge, heave and pitch ≤ 0.62 % B33; the uniform 720-panel mesh
-    was 3.9 % off, B66: DEFAULT_SHIP's docstring), and the report says so."""
+    """Vessel.fmu (the default ship, 1152 graded wetted BEM panels; the same law at 1.414 m
+    (2244) and 2.828 m (544)): the report estimates the roll RAO on its resonance's flanks
+    (ω = 0.5, 0.8 rad/s, beam seas) within 1.9 % and the pitch RAO's within 0.3 %, heave
+    ≤ 0.2 % A33; the yaw and roll coefficients above the target (|X4| 3.9 % in beam seas at
+    2.5 rad/s, A66 3.7 %, B66 3.3 %), and the report says so: the 4× mesh's "within 2 %"
+    of these (largest 1.70 %, A66) was the difference from a mesh whose own error is half
+    the database's at first order, not the error."""
     with zipfile.ZipFile(vessel_fmu) as z:
         report = json.loads(z.read(f"resources/{CONVERGENCE_JSON}"))
         text = z.read(f"resources/{CONVERGENCE_TEXT}").decode()
-    rows = {r["quantity"]: r["difference"] for r in report["rows"]}
-    assert (report["panels"], report["fine_panels"]) == (1152, 4512)
-    assert max(rows[q] for q in ("A11", "A33", "A55", "B11", "B33", "B55", "|X1|", "|X3|", "|X5|")) < 0.01
-    assert {q[1] if q[0] != "|" else q[2] for q in rows} == set("123456")      # all six dofs checked
-    assert report["converged"] and 0.01 < report["worst_difference"] <= 0.02
-    assert "within the 2 % target" in text.splitlines()[0] and "NOT" not in text.splitlines()[0]
+    rows = {r["quantity"]: r["relative_error"] for r in report["rows"]}
+    assert [m["wetted"] for m in report["meshes"]] == [2244, 1152, 544]
+    assert {q[1] if q[0] != "|" else q[2] for q in rows if not q.startswith("|RAO")} == set("123456")
+    assert rows["|RAO roll|"] < 0.02 and rows["|RAO pitch|"] < 0.005 and "|RAO heave|" not in rows
+    assert max(rows[q] for q in ("A33", "A55", "B55", "|X3|", "|X5|")) < 0.015
+    assert report["worst"] == "|X4|" and 0.03 < report["worst_error"] < 0.05 and 0.03 < rows["A66"] < 0.045
+    assert "NOT within the 2 % target" in text.splitlines()[0]
 
 
 def test_graded_wigley_keeps_every_panel_within_the_panel_size():
@@ -174,15 +214,39 @@ def test_graded_wigley_keeps_every_panel_within_the_panel_size():
         hulls.wigley(z_grading=1.5)
 
 
-def test_a_fine_mesh_too_large_to_solve_is_reported_unchecked(monkeypatch, ship):
-    """Above MAX_FINE_PANELS wetted panels the 4× mesh is not solved, and the report says so."""
+def test_a_comparison_mesh_too_large_to_solve_is_reported_unchecked(monkeypatch, ship):
+    """Above MAX_PANELS wetted panels a comparison mesh is not solved, and the report says so."""
     from models.vessel import mesh_convergence
-    monkeypatch.setattr(mesh_convergence, "MAX_FINE_PANELS", 1000)
-    report = mesh_convergence.convergence_report(ship[0], *DEFAULT_SHIP.fine_mesh())
-    assert report["converged"] is None and report["rows"] == [] and report["fine_panels"] > 1000
+    monkeypatch.setattr(mesh_convergence, "MAX_PANELS", 2000)
+    params = VesselParameters(**parameter_defaults(DEFAULT_SHIP, ship[0]))
+    report = mesh_convergence.convergence_report(ship[0], params, DEFAULT_SHIP.comparison_meshes())
+    assert report["converged"] is None and report["rows"] == []
     assert mesh_convergence.table(report).startswith(
-        f"mesh convergence: not checked: the mesh with 4× the panels (panel size 1 m instead of 2 m, 24 rows over "
-        f"the draft) has {report['fine_panels']} wetted panels, more than the 1000 solved here")
+        "mesh convergence: not checked: a comparison mesh has more than the 2000 wetted panels solved here: 1152 "
+        "(the database's, h = 0.944 m), 2244 (panel size 1.414 m, 17 rows, h = 0.677 m)")
+
+
+def test_the_semisub_reports_its_convergence(tmp_path):
+    """A small semisub (--panel-size 4: 1011 wetted panels, solved whole; head seas, 30
+    frequencies to 1.5 rad/s) gets a report from its two coarser meshes (5.66 m and 8 m:
+    657 and 426 panels), with its heave and pitch RAO on their peaks' flanks (heave at
+    0.2 and 0.35 rad/s, either side of its 0.27 rad/s resonance). Measured: heave RAO 6.1 %,
+    pitch 7.1 %, coefficients up to 35 % (B44 at 1.5 rad/s, where 8 m panels are λ/3.4);
+    the 8 m mesh is far from the others (most values not monotone): panels this size do
+    not resolve this hull, and the report says so."""
+    from harness.cli import main
+    out = tmp_path / "Semisub.fmu"
+    assert main(["vessel-fmu", "--hull", "semisub", "--panel-size", "4", "--omega", "0.05", "1.5", "30",
+                 "--directions", "1", "--output", str(out)]) == 0
+    with zipfile.ZipFile(out) as z:
+        report = json.loads(z.read(f"resources/{CONVERGENCE_JSON}"))
+    rows = {r["quantity"]: r for r in report["rows"]}
+    assert [m["wetted"] for m in report["meshes"]] == [1011, 657, 426] and report["own"] == 0
+    assert [r["dof"] for r in report["resonances"]] == ["heave", "pitch"]
+    assert rows["|RAO heave|"]["omega"] == pytest.approx([0.2, 0.35])
+    assert 0.04 < rows["|RAO heave|"]["relative_error"] < 0.08 and 0.05 < rows["|RAO pitch|"]["relative_error"] < 0.09
+    assert report["worst"] == "B44" and 0.3 < report["worst_error"] < 0.4 and not report["converged"]
+    assert report["irregular"] > report["values_checked"] / 2
 
 
 # ---------------------------------------------------------------------------- short seas

@@ -18,8 +18,8 @@ frame, SI units.
 
 A parametric hull without a ``panel_size`` gets the panel rule's
 (:mod:`models.vessel.panel_rule`, from the hull and the last frequency). Every FMU build
-also checks its mesh against one of 4× the panels (:mod:`models.vessel.mesh_convergence`:
-:meth:`HullSpec.fine_mesh`), prints the figure and bundles it (``mesh_convergence.json``
+also estimates the error of its mesh from coarser ones (:mod:`models.vessel.mesh_convergence`:
+:meth:`HullSpec.comparison_meshes`), prints the figure and bundles it (``mesh_convergence.json``
 and ``.txt``); the report is cached beside the database (``vessel_conv_<sha256>.json``).
 The diffraction force is extended above the last frequency to ``tail_omega``
 (:mod:`models.vessel.hydrodb`'s tail), so that short seas run.
@@ -40,11 +40,16 @@ from .hydrostatics import hydrostatics
 from .mesh import Mesh
 from .mesh_io import load_mesh
 from .morison import Member
-from .vessel_params import DATABASE_FILE, DEFAULTS_FILE
+from .vessel_params import DATABASE_FILE, DEFAULTS_FILE, VesselParameters
 _MAKERS = {"wigley": hulls.wigley, "cylinder": hulls.cylinder, "box": hulls.box, "semisub": semisub.semisub}
 _SOURCES = ("hydrodb_build.py", "hydrodb.py", "froude_krylov.py", "wetted.py", "hydrostatics.py", "mesh.py",
             "mesh_io.py", "hulls.py", "semisub.py", "patches.py", "kinematics.py", "waterplane_lid.py")
 CONVERGENCE_JSON, CONVERGENCE_TEXT = "mesh_convergence.json", "mesh_convergence.txt"
+REFINEMENT = {"symmetric": (2.0 ** -0.5, 2.0 ** 0.5), "other": (2.0 ** 0.5, 2.0)}
+"""Panel size factors of the convergence report's other meshes of a parametric hull: one
+finer and one coarser for the hulls the BEM solves with both mirror symmetries (the
+cylinder, the box, the Wigley: the finer, 2× the panels, costs about what the database
+does), two coarser for the semi-submersible (solved whole: 2× its panels would cost 8×)."""
 
 
 def keyword_defaults(function) -> dict:
@@ -115,13 +120,14 @@ class HullSpec:
             return float(full["panel_size"])
         return panel_rule.panel_size(self.kind, full, self.frequencies()[-1], self.g)
 
-    def _shape(self, refine: bool = False) -> dict:
-        """The maker's keyword arguments (panel size resolved; ``refine``: halved, and the
-        Wigley's draft rows doubled: about 4× the panels)."""
-        shape = {**self.shape, "panel_size": self.panel_size() / (2.0 if refine else 1.0)}
-        if refine and self.kind == "wigley":
+    def _shape(self, coarsen: float = 1.0) -> dict:
+        """The maker's keyword arguments (panel size resolved; ``coarsen``: the panel size
+        multiplied by it, and the Wigley's draft rows divided by it, rounded: about
+        1/coarsen² the panels)."""
+        shape = {**self.shape, "panel_size": self.panel_size() * coarsen}
+        if coarsen != 1.0 and self.kind == "wigley":
             rows = shape.get("draft_divisions", keyword_defaults(hulls.wigley)["draft_divisions"])
-            shape["draft_divisions"] = 2 * rows
+            shape["draft_divisions"] = max(2, round(rows / coarsen))
         return shape
 
     def mesh(self) -> Mesh:
@@ -130,16 +136,20 @@ class HullSpec:
             return load_mesh(self.shape["path"])
         return _MAKERS[self.kind](**self._shape())
 
-    def fine_mesh(self) -> tuple[Mesh, str]:
-        """The mesh of about 4× the panels the convergence report compares with, and how
-        it was made."""
+    def comparison_meshes(self) -> list[tuple[Mesh, str]]:
+        """The meshes the convergence report solves besides the database's, and how each
+        was made: a parametric hull's with the panel size × √2 and × 2 (:data:`COARSENING`;
+        about ½ and ¼ the panels), a mesh file's every panel split in 4."""
         if self.kind == "mesh":
-            return self.mesh().subdivided(), "every panel split in 4"
-        shape = self._shape(refine=True)
-        how = f"panel size {shape['panel_size']:.4g} m instead of {self.panel_size():.4g} m"
-        if self.kind == "wigley":
-            how += f", {shape['draft_divisions']} rows over the draft"
-        return _MAKERS[self.kind](**shape), how
+            return [(self.mesh().subdivided(), "every panel split in 4")]
+        out = []
+        for factor in REFINEMENT["other" if self.kind == "semisub" else "symmetric"]:
+            shape = self._shape(coarsen=factor)
+            how = f"panel size {shape['panel_size']:.4g} m"
+            if self.kind == "wigley":
+                how += f", {shape['draft_divisions']} rows"
+            out.append((_MAKERS[self.kind](**shape), how))
+        return out
 
     def tail_end(self) -> float:
         """The diffraction tail's end (rad/s): ``tail_omega``, at least the last frequency."""
@@ -185,15 +195,20 @@ def database(spec: HullSpec, cache_dir: Path) -> HydroDatabase:
 
 def convergence(spec: HullSpec, db: HydroDatabase, cache_dir: Path) -> dict:
     """The mesh convergence report of ``spec``'s database ``db``
-    (:func:`models.vessel.mesh_convergence.convergence_report` against
-    :meth:`HullSpec.fine_mesh`): from ``cache_dir`` if present, else computed and cached."""
+    (:func:`models.vessel.mesh_convergence.convergence_report` with
+    :meth:`HullSpec.comparison_meshes` and the FMU's parameter defaults): from
+    ``cache_dir`` if present, else computed and cached (keyed by the database, the
+    hull's mass properties and the report's code)."""
     digest = hashlib.sha256(spec.cache_key().encode())
-    digest.update((Path(__file__).parent / "mesh_convergence.py").read_bytes())
+    digest.update(json.dumps(asdict(spec), sort_keys=True, default=str).encode())
+    for name in ("hull_build.py", "mesh_convergence.py", "rao.py", "vessel_model.py", "vessel_params.py"):
+        digest.update((Path(__file__).parent / name).read_bytes())
     path = Path(cache_dir) / f"vessel_conv_{digest.hexdigest()}.json"
     if path.exists():
         return json.loads(path.read_text())
     from .mesh_convergence import convergence_report
-    report = convergence_report(db, *spec.fine_mesh())
+    params = VesselParameters(**parameter_defaults(spec, db))
+    report = convergence_report(db, params, spec.comparison_meshes(), own_mass=spec.mass is None)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(report, indent=1))

@@ -33,8 +33,8 @@ from .waves import deep_water_wavelength
 
 WAVE_DIVISIONS = 5
 """Panels per shortest wavelength."""
-SHAPE_DIVISIONS = 6
-"""Panels per smallest horizontal feature ``a``."""
+SHAPE_DIVISIONS = {"cylinder": 10, "box": 10, "wigley": 6}
+"""Panels per smallest horizontal feature ``a``, by hull kind (module doc)."""
 
 
 def shortest_wavelength(omega_max: float, g: float = 9.81) -> float:
@@ -64,5 +64,5 @@ def feature_size(kind: str, shape: dict) -> float:
 def panel_size(kind: str, shape: dict, omega_max: float, g: float = 9.81) -> float:
     """The rule's panel size (m) for hull ``kind`` of dimensions ``shape`` solved up to
     ``omega_max`` (rad/s), rounded down to mm."""
-    size = min(shortest_wavelength(omega_max, g) / WAVE_DIVISIONS, feature_size(kind, shape) / SHAPE_DIVISIONS)
+    size = min(shortest_wavelength(omega_max, g) / WAVE_DIVISIONS, feature_size(kind, shape) / SHAPE_DIVISIONS[kind])
     return math.floor(size * 1000.0) / 1000.0
