@@ -122,10 +122,14 @@ def test_built_cylinder_fmu_estimates_its_rao_error_as_an_independent_extrapolat
     estimate: the heave and pitch RAO at the report's flank frequencies on two other
     meshes, 0.833 m and 0.4165 m, extrapolated to zero panel size at first order
     (R₀ = 2R(h/2) − R(h); at 6 s this agrees with a separately meshed capytaine solution
-    to 0.05 %, docs/vessel.md). Measured: heave at ω = 1.0 rad/s −1.85 % (the report:
-    −2.00 %), 0.7 rad/s +0.40 % (+0.43 %); pitch −0.46 % and −0.89 % (−0.45 %, −0.87 %);
-    the report's largest error 2.6 % (A44 = A55 at 2.5 rad/s, above the target: the
-    report says so)."""
+    to 0.05 %, docs/vessel.md). The flanks: heave at ω = 0.8 and 0.9 rad/s (its resonance
+    7.22 s, 0.87 rad/s, 1.4 % of critical), pitch (and roll) at 0.5 and 0.6 rad/s (11.88 s,
+    0.03 %). Measured, the database's error against the independent extrapolation (the
+    report's estimate): heave +1.56 % (+1.66 %) and −4.64 % (−5.02 %), pitch +3.54 %
+    (+3.84 %) and −1.74 % (−1.92 %): the estimate is 7–9 % above the independent one. So
+    the report's largest error is the heave RAO's at 0.9 rad/s, 5.0 %, above the target
+    (the report says so; R/10 meets 2 % at 5, 6, 9, 12 and 16 s, benchmarks/
+    vessel_rao_convergence.py); of the coefficients A44 = A55 at 2.5 rad/s, 2.6 %."""
     from harness.cli import main
     from harness.vessel_fmu import add_arguments, hull_spec
     out = tmp_path / "Cylinder.fmu"
@@ -139,7 +143,10 @@ def test_built_cylinder_fmu_estimates_its_rao_error_as_an_independent_extrapolat
     assert [m["wetted"] for m in report["meshes"]] == [4048, 1984, 1104] and report["own"] == 1
     rows = {r["quantity"]: r for r in report["rows"]}
     assert {"A66", "|X6|"}.isdisjoint(rows)                                  # axisymmetric: no yaw
-    assert report["worst"] in ("A44", "A55") and 0.02 < report["worst_error"] < 0.03 and not report["converged"]
+    assert report["worst"] == "|RAO heave|" and 0.04 < report["worst_error"] < 0.06 and not report["converged"]
+    coefficients = max((r for r in report["rows"] if not r["quantity"].startswith("|RAO")),
+                       key=lambda r: r["relative_error"])
+    assert coefficients["quantity"] in ("A44", "A55") and 0.02 < coefficients["relative_error"] < 0.03
     assert "NOT within the 2 % target" in text.splitlines()[0]
     assert [r["dof"] for r in report["resonances"]] == ["heave", "roll", "pitch"]
 
@@ -156,18 +163,17 @@ def test_built_cylinder_fmu_estimates_its_rao_error_as_an_independent_extrapolat
         mine = np.array(row["values"][report["own"]])
         actual = mine / independent[at, dof] - 1
         estimated = mine / np.array(row["converged"]) - 1
-        assert np.abs(actual).max() > 0.004
-        np.testing.assert_allclose(estimated, actual, atol=0.1 * np.abs(actual).max())
-    assert np.abs(np.array(heave["values"][report["own"]]) / independent[np.searchsorted(omega, heave["omega"]), 0]
-                  - 1).max() < 0.02
+        assert np.abs(actual).max() > 0.015 and np.all(np.sign(estimated) == np.sign(actual))
+        np.testing.assert_allclose(estimated, actual, atol=0.15 * np.abs(actual).max())
 
 
 def test_default_vessel_fmu_states_its_convergence(vessel_fmu):
     """Vessel.fmu (the default ship, 1152 graded wetted BEM panels; the same law at 1.414 m
     (2244) and 2.828 m (544)): the report estimates the roll RAO on its resonance's flanks
-    (ω = 0.5, 0.8 rad/s, beam seas) within 1.9 % and the pitch RAO's within 0.3 %, heave
-    ≤ 0.2 % A33; the yaw and roll coefficients above the target (|X4| 3.9 % in beam seas at
-    2.5 rad/s, A66 3.7 %, B66 3.3 %), and the report says so: the 4× mesh's "within 2 %"
+    (ω = 0.5, 0.8 rad/s, beam seas) within 1.9 % and the pitch RAO's (0.5, 1.2 rad/s) within
+    0.25 % (the heave RAO has no resonance peak), A33 0.11 %; the yaw and roll coefficients
+    above the target (|X4| 3.9 % in beam seas at 2.5 rad/s, A66 3.7 %, B66 3.3 %, B44
+    2.9 %), and the report says so: the 4× mesh's "within 2 %"
     of these (largest 1.70 %, A66) was the difference from a mesh whose own error is half
     the database's at first order, not the error."""
     with zipfile.ZipFile(vessel_fmu) as z:
@@ -230,7 +236,7 @@ def test_the_semisub_reports_its_convergence(tmp_path):
     """A small semisub (--panel-size 4: 1011 wetted panels, solved whole; head seas, 30
     frequencies to 1.5 rad/s) gets a report from its two coarser meshes (5.66 m and 8 m:
     657 and 426 panels), with its heave and pitch RAO on their peaks' flanks (heave at
-    0.2 and 0.35 rad/s, either side of its 0.27 rad/s resonance). Measured: heave RAO 6.1 %,
+    0.2 and 0.35 rad/s, either side of its heave resonance). Measured: heave RAO 6.1 %,
     pitch 7.1 %, coefficients up to 35 % (B44 at 1.5 rad/s, where 8 m panels are λ/3.4);
     the 8 m mesh is far from the others (most values not monotone): panels this size do
     not resolve this hull, and the report says so."""
