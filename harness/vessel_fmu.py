@@ -30,12 +30,15 @@ coefficient); they are stored with the parameter defaults, not in the database, 
 changing them does not rerun capytaine.
 
 Without ``--panel-size`` a parametric hull is meshed by the panel rule
-(:mod:`models.vessel.panel_rule`: min(λ_min/5, a/6), λ_min the deep-water wavelength at
-the last ``--omega``, a the hull's smallest horizontal feature; the semisub keeps 2.5 m). Every build solves the mesh
-with 4× the panels at three frequencies and prints the mesh convergence figure
-(:mod:`models.vessel.mesh_convergence`; a ``--mesh`` is refined by splitting each panel in
-4), bundled as resources/mesh_convergence.json and .txt; above 2 % it says "NOT within"
-(then give a smaller ``--panel-size``, or a finer mesh). The diffraction force is extended
+(:mod:`models.vessel.panel_rule`: min(λ_min/5, a/n), λ_min the deep-water wavelength at
+the last ``--omega``, a the hull's smallest horizontal feature, n = 10 for the cylinder
+and the box, 6 for the Wigley; the semisub keeps 2.5 m). Every build estimates the error
+of its mesh (:mod:`models.vessel.mesh_convergence`: the hull solved on two more meshes,
+panel size × 1/√2 and × √2, the semisub's × √2 and × 2, a ``--mesh``'s every panel split
+in 4, and a first-order extrapolation) in the coefficients at three frequencies and in the
+heave, roll and pitch RAO on their resonances' flanks, prints it and bundles it as
+resources/mesh_convergence.json and .txt; above 2 % it says "NOT within" (then give a
+smaller ``--panel-size``, or a finer mesh). The diffraction force is extended
 above the last frequency to ``--tail-omega`` (:mod:`models.vessel.hydrodb`).
 """
 from __future__ import annotations
@@ -90,8 +93,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     for name, text in _OPTIONS.items():
         parser.add_argument(f"--{name.replace('_', '-')}", type=int if name == "corners" else float, help=text)
     parser.add_argument("--panel-size", type=float,
-                        help="largest panel edge [m] (default: the panel rule, min(λ_min/5, a/6) from the last "
-                             "frequency and the hull's smallest feature, models/vessel/panel_rule.py; semisub 2.5)")
+                        help="largest panel edge [m] (default: the panel rule, min(λ_min/5, a/10) from the last "
+                             "frequency and the hull's smallest feature (a/6 for the Wigley), "
+                             "models/vessel/panel_rule.py; semisub 2.5)")
     parser.add_argument("--mass", type=float, help="vessel mass [kg] (default: ρV, floating at the design waterline)")
     parser.add_argument("--cog", type=float, nargs=3, metavar=("X", "Y", "Z"), help="centre of gravity [m]")
     parser.add_argument("--gyration", type=float, nargs=3, metavar=("ROLL", "PITCH", "YAW"),

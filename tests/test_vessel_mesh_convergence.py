@@ -172,7 +172,7 @@ def test_default_vessel_fmu_states_its_convergence(vessel_fmu):
     (2244) and 2.828 m (544)): the report estimates the roll RAO on its resonance's flanks
     (ω = 0.5, 0.8 rad/s, beam seas) within 1.9 % and the pitch RAO's (0.5, 1.2 rad/s) within
     0.25 % (the heave RAO has no resonance peak), A33 0.11 %; the yaw and roll coefficients
-    above the target (|X4| 3.9 % in beam seas at 2.5 rad/s, A66 3.7 %, B66 3.3 %, B44
+    above the target (|X4| 3.9 % in beam seas at 2.5 rad/s, A66 3.6 %, B66 3.3 %, B44
     2.9 %), and the report says so: the 4× mesh's "within 2 %"
     of these (largest 1.70 %, A66) was the difference from a mesh whose own error is half
     the database's at first order, not the error."""

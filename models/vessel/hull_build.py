@@ -280,15 +280,19 @@ at the stern, 6 m above the waterline. Panels of 2 m: the panel rule's 1.972 m (
 ω = 2.5 rad/s) makes the very same mesh (tested). Graded (:func:`models.vessel.hulls.wigley`,
 0.6 in x and z): stations packed towards bow and stern, rows over the draft towards the
 keel and the waterline, with no panel beyond the 2 m (24 stations per half length, 1.93 m
-amidships, 0.62 m at the stem; 12 rows): 1152 wetted BEM panels. Against the same law
-with 4× the panels (1 m, 24 rows: 4512; its mesh_convergence.txt) every dof agrees within
-the 2 % target: largest 1.70 % (A66), roll 1.35 % (|X4|), sway 0.85 % (A22), surge, heave
-and pitch ≤ 0.62 % (B33). The uniform 2 m mesh (18 stations, 10 rows, 720 panels) did not
-(sway 1.8 %, roll 3.0 % A44, yaw 3.9 % B66: uniform refinement converges at first order,
-2 % would take ≈ 2800 panels); graded 22 × 12 (0.4): 2.17 % (A66), 26 × 10 (0.85): 1.93 %
-(|X4|), 28 × 10 (1.0): 1.89 % (|X4|). Cost with the BEM's mirror symmetries
-(:mod:`models.vessel.hydrodb_build`): database 27 s CPU, report 58 s (720 uniform panels:
-8 s and 15 s). Solved to 2.5 rad/s, the diffraction tail to 5 rad/s
+amidships, 0.62 m at the stem; 12 rows): 1152 wetted BEM panels. Its mesh report
+(:mod:`models.vessel.mesh_convergence`, from the same law at 1.414 m, 17 rows, 2244 panels
+and 2.828 m, 8 rows, 544): the roll RAO on its resonance's flanks (0.5 and 0.8 rad/s, beam
+seas) within 1.9 %, the pitch RAO's 0.25 %; surge, sway, heave and pitch coefficients
+within 2 % (largest B33 1.99 %, A22 1.97 %), roll and yaw above the 2 % target (|X4| 3.9 %
+in beam seas at 2.5 rad/s, A66 3.6 %, B66 3.3 %, B44 2.9 %), so it says "NOT within".
+Against the same law with 4× the panels (1 m, 24 rows: 4512) every dof differed by less
+than 2 % (largest 1.70 %, A66): half the error, at first order. The uniform 2 m mesh (18
+stations, 10 rows, 720 panels) differed more (sway 1.8 %, roll 3.0 % A44, yaw 3.9 % B66);
+graded 22 × 12 (0.4): 2.17 % (A66), 26 × 10 (0.85): 1.93 % (|X4|), 28 × 10 (1.0): 1.89 %
+(|X4|). Cost with the BEM's mirror symmetries (:mod:`models.vessel.hydrodb_build`), one
+thread, measured in one run (docs/vessel.md): database 12–15 s CPU, report 16 s (the
+4×-panel one: 30 s). Solved to 2.5 rad/s, the diffraction tail to 5 rad/s
 (JONSWAP down to Tp = 3.8 s).
 Linear roll damping 5 % of critical (viscous and bilge-keel damping of a ship of this
 size, which potential flow leaves out: Ikeda-type estimates give 3–10 %). Without it the

@@ -1,29 +1,33 @@
 """Mesh convergence report of a hull's database: the estimated discretisation error of the
 database's own mesh (build time: capytaine, through :mod:`models.vessel.hydrodb_build`).
 
-Method (Richardson extrapolation with the observed order, as in the grid convergence
-procedure of Celik et al., "Procedure for estimation and reporting of uncertainty due to
-discretization in CFD applications", J. Fluids Eng. 130, 2008). The hull is solved again
-on meshes of the same surface with another panel size (the caller's: for a parametric hull
-the panel size × √2 and × 2, about ½ and ¼ the panels, cheap next to the database's own
-mesh; for a mesh file, which cannot be coarsened, every panel split in 4,
+Method. The hull is solved again on two meshes of the same surface with other panel sizes
+(the caller's, :meth:`models.vessel.hull_build.HullSpec.comparison_meshes`: the panel size
+× 1/√2 and × √2 for the hulls the BEM solves with both mirror symmetries, × √2 and × 2 for
+the semi-submersible; for a mesh file, which cannot be coarsened, every panel split in 4,
 :meth:`~models.vessel.mesh.Mesh.subdivided`, which checks the BEM discretisation of those
 facets, not how closely they follow the real hull). Each mesh's size is
-h = √(wetted area / wetted panels) (m), which follows the panels actually made (the
-makers' minimum counts keep the coarse meshes from exactly ½ and ¼). For a value f on
-three meshes h₁ < h₂ < h₃ (ε₂₁ = f₂ − f₁, ε₃₂ = f₃ − f₂, r₂₁ = h₂/h₁, r₃₂ = h₃/h₂):
-
-* if ε₃₂/ε₂₁ > 0 (monotone convergence), the observed order p solves
-  p = |ln|ε₃₂/ε₂₁| + ln((r₂₁ᵖ − 1)/(r₃₂ᵖ − 1))| / ln r₂₁ (fixed point), clamped to
-  :data:`ORDER_RANGE` (a constant-panel BEM is nominally first order; the clamp keeps a
-  nearly equal pair of differences from claiming a high order, or a tiny one from an
-  unbounded error), and the converged value is f₀ = f₁ − ε₂₁/(r₂₁ᵖ − 1);
-* otherwise (oscillating, flagged "not monotone") f₀ is unknown: the error is bounded by
-  the larger difference at the nominal first order, max(|ε₂₁|, |ε₃₂|)/(r₂₁ − 1);
-* with two meshes only (a mesh file) p is the nominal 1, f₀ = f₁ − ε₂₁/(r₂₁ − 1).
-
-The error of the database's mesh is then |f_db − f₀|, relative to the size of the curve
-for the coefficients and to the value itself for the RAOs.
+h = √(wetted area / wetted panels) (m): the makers' integer counts keep the meshes from
+exact ratios (the cylinder's are 1.43 and 1.34, not √2), and a maker's minimum counts can
+make two sizes the same mesh (then it is solved once). Every value f (a coefficient, an
+RAO) is fitted by least squares with the first-order law f = f₀ + c·h through the meshes,
+and the database mesh's error is |f_db − f₀|: a Richardson extrapolation at the
+constant-panel BEM's nominal order, averaged over the three meshes. The order observed
+in the three (p from ε₃₂/ε₂₁ = r₂₁ᵖ (r₃₂ᵖ − 1)/(r₂₁ᵖ − 1), r = ratios of h, ε the
+differences, as in Celik et al., "Procedure for estimation and reporting of uncertainty
+due to discretization in CFD applications", J. Fluids Eng. 130, 2008) is reported beside
+it, and a value that does not converge monotonically or at an order within
+:data:`ORDER_RANGE` is flagged. Why the fixed first order and not the observed one: on the
+cylinder R 5 m, T 10 m the integer counts scatter each solution by a few 0.01 % about the
+first-order law, which the observed order of three meshes, from differences of 0.2–1 %,
+does not survive: meshes ×1, ×√2, ×2 gave 0.04–0.5 for A44 and 0.5–0.7 for the heave RAO,
+×1/√2, ×1, ×√2 gave 1.1–1.5, while six meshes from 1 m to 0.4165 m follow the first-order
+law to 0.03–0.05 %; the first-order fit
+through the three meshes gave the heave and pitch RAO's errors within 9 % (of the error)
+of an independent extrapolation from two other meshes (tests/test_vessel_mesh_convergence.py),
+where an extrapolation with the observed order missed by a factor 2. Where a hull
+converges faster than first order (the graded Wigley: observed 1.5–2.5), the estimate is
+conservative (up to 2× at p = 2).
 
 What is checked: A_ii, B_ii and |X_i| (X = X_FK + X_D, the FK by the model's own
 quadrature) of each dof i at :data:`POINTS` of the database's frequencies (the one nearest
@@ -36,18 +40,22 @@ which stays finite where a coefficient crosses zero (a coefficient smaller than
 :data:`NEGLIGIBLE` of the largest of its kind, forces on the translations, moments on the
 rotations, is left out: sway, roll and yaw in head seas, the cylinder's yaw); and the
 linear RAO (:func:`models.vessel.rao.frequency_domain_rao`, the FMU's parameter defaults:
-each mesh's own mass ρV when the hull has no given mass, the same G, radii and viscous
-damping) of heave and pitch in head seas and roll in beam seas at the database's
-frequencies on the flanks of its peak: on each side the frequency nearest the peak where
-|RAO| is at most half the peak's (a dof whose |RAO| does not fall to half on both sides,
-or peaks at an end of the range, has no resonance and no row), each as
-|RAO_db − RAO₀| / |RAO₀|. On the flank of a lightly damped resonance the RAO's error is a
-multiple of the coefficients' (the natural frequency moves with A_ii and with the
-displacement), which is why it is checked itself. :data:`TARGET`: every error within 2 %.
-A comparison mesh of more than :data:`MAX_PANELS` wetted panels (a dense BEM matrix of
-6000² complex numbers takes 0.6 GB and its solution minutes per frequency) is not solved:
-the report then says it was not checked (a mesh file's subdivision can be that large; a
-parametric hull's coarser meshes never are).
+each mesh floating with its own mass ρV when the hull has no given mass, the same G,
+radii and viscous damping) of heave and pitch in head seas and roll in beam seas, at the
+database's frequencies on the flanks of its peak, as |RAO_db − RAO₀| / |RAO₀|. The peak is
+looked for among :data:`DENSE` points per database interval (the FMU's own interpolated
+coefficients: a grid of 0.1 rad/s falls on either side of a sharp resonance); on each side
+the flank is the database frequency, of those where |RAO| is at most half the peak, whose
+|RAO| is nearest half the peak (a dof whose |RAO| does not fall to half on both sides, or
+peaks at an end of the range, has no resonance and no row). On the flank of a lightly
+damped resonance the RAO's error is a multiple of the coefficients' (the natural
+frequency moves with A_ii and the displacement, and the response is steep), which is why
+it is checked itself. :data:`TARGET`: every error within 2 %. A comparison mesh of more than
+:data:`MAX_PANELS` wetted panels (a dense BEM matrix of 6000² complex numbers takes
+0.6 GB and its solution minutes per frequency) is not solved: the report then says it
+was not checked (a mesh file's subdivision can be that large; a parametric hull's
+comparison meshes have at most 2× the database's panels), as it does when the other panel
+sizes make only the database's mesh again.
 """
 from __future__ import annotations
 
@@ -70,9 +78,9 @@ POINTS = (0.25, 0.5, 1.0)
 NEGLIGIBLE = 1e-3
 MAX_PANELS = 6000
 ORDER_RANGE = (0.5, 2.0)
-"""The observed order p is clamped to this range."""
+"""A value whose observed order p lies outside this range is flagged (module doc)."""
 NOMINAL_ORDER = 1.0
-"""Order of the constant-panel BEM in the panel size, used where p cannot be observed."""
+"""Order of the constant-panel BEM in the panel size: the fit's (module doc)."""
 DENSE = 10
 """Points per database frequency interval where an RAO's peak is looked for."""
 RESONANCE_DOFS = (("heave", 2, np.pi), ("roll", 3, np.pi / 2), ("pitch", 4, np.pi))
@@ -90,7 +98,6 @@ def report_points(db: HydroDatabase) -> tuple[np.ndarray, np.ndarray]:
     (module doc)."""
     w = db.omega
     freq = np.unique([int(np.argmin(np.abs(w - f * w[-1]))) for f in POINTS])
-    beta = np.mod(db.direction, 2 * np.pi)
     dirs = [_direction_index(db, b) for b in (np.pi, np.pi / 2)]
     return freq, np.array([d for d in dirs if d is not None] or [0])
 
@@ -108,8 +115,6 @@ def flanks(omega: np.ndarray, rao: np.ndarray, dense: np.ndarray, dense_rao: np.
     size, dense_size = np.abs(rao), np.abs(dense_rao)
     k = int(np.argmax(dense_size))
     half = 0.5 * dense_size[k]
-    if not (dense_size[:k].min(initial=np.inf) <= half and dense_size[k + 1:].min(initial=np.inf) <= half):
-        return []
     sides = []
     for side in (np.flatnonzero(omega < dense[k]), np.flatnonzero(omega > dense[k])):
         below = side[size[side] <= half]
@@ -213,8 +218,7 @@ def convergence_report(db: HydroDatabase, params: VesselParameters, meshes: list
     common = dict(target=TARGET, omega=db.omega[fi].tolist(), direction=directions.tolist(),
                   resonances=[dict(dof=name, direction=float(db.direction[j]), omega=db.omega[k].tolist())
                               for name, _, j, k in resonances])
-    too_large = [d for d in described[1:] if d["wetted"] > MAX_PANELS]
-    if too_large:
+    if len(described) < 2 or any(d["wetted"] > MAX_PANELS for d in described[1:]):
         return dict(converged=None, meshes=described, rows=[], **common)
     start = time.perf_counter()
     solved = [db]
@@ -260,8 +264,9 @@ def _meshes_text(report: dict) -> str:
 def summary(report: dict) -> str:
     """One line: the largest estimated error of the database's mesh, the meshes and the verdict."""
     if report["converged"] is None:
-        return (f"mesh convergence: not checked: a comparison mesh has more than the {MAX_PANELS} wetted "
-                f"panels solved here: {_meshes_text(report)}")
+        why = (f"a comparison mesh has more than the {MAX_PANELS} wetted panels solved here"
+               if len(report["meshes"]) > 1 else "the other panel sizes make the database's mesh again")
+        return f"mesh convergence: not checked: {why}: {_meshes_text(report)}"
     verdict = "within" if report["converged"] else "NOT within"
     raos = [r for r in report["rows"] if r["quantity"].startswith("|RAO")]
     rao = max(raos, key=lambda r: r["relative_error"]) if raos else None
@@ -280,9 +285,10 @@ def table(report: dict) -> str:
     if report["converged"] is None:
         return summary(report) + "\n"
     lines = [summary(report), f"meshes (wetted panels): {_meshes_text(report)}",
-             "error = |f_db - f0| / max |f_db| (coefficients) or / |f0| (RAO), f0 Richardson's from the meshes "
-             f"with the observed order p; coefficients at ω = {', '.join(f'{w:.3g}' for w in report['omega'])} "
-             f"rad/s, wave directions {', '.join(f'{b:.3g}' for b in report['direction'])} rad", "",
+             "error = |f_db - f0| / max |f_db| (coefficients) or / |f0| (RAO), f0 of the first-order fit through "
+             f"the meshes; p the observed order (!: outside {ORDER_RANGE[0]:g}-{ORDER_RANGE[1]:g}, osc: not "
+             f"monotone); coefficients at ω = {', '.join(f'{w:.3g}' for w in report['omega'])} rad/s, wave "
+             f"directions {', '.join(f'{b:.3g}' for b in report['direction'])} rad", "",
              f"{'quantity':<16}{'error':>8}   p per point; values per mesh, finest first (SI units, per unit "
              "wave amplitude for X and the RAO)"]
     for row in report["rows"]:

@@ -1,28 +1,32 @@
 """The panel size of the parametric hulls, from the hull and the database's highest frequency.
 
-    panel_size = min(λ_min / 5, a / 6),      λ_min = 2πg / ω_max²  (deep water)
+    panel_size = min(λ_min / 5, a / n),      λ_min = 2πg / ω_max²  (deep water)
 
 λ_min (m) is the shortest wave the BEM solves (ω_max, rad/s: the database's last
 frequency) and ``a`` (m) the hull's smallest horizontal feature: the cylinder's radius,
-the box's beam or length (the smaller) and a quarter of the Wigley's length (12 panels
-along its half-length; its sections have ``draft_divisions`` rows of their own).
+the box's beam or length (the smaller) and a quarter of the Wigley's length; n =
+:data:`SHAPE_DIVISIONS` of the kind (10 for the cylinder and the box, 6 for the Wigley: 12
+panels along its half-length; its sections have ``draft_divisions`` rows of their own).
 ``panel_size`` is the hull makers' largest panel edge. The semi-submersible has no rule:
-at a sixth of its corner-column radius (0.83 m) its default has 18 600 wetted panels, far
-beyond a dense BEM here (~5 GB per influence matrix); it keeps its maker's 2.5 m (2 466).
+at a tenth of its corner-column radius (0.5 m) its default would have ~50 000 wetted
+panels, far beyond a dense BEM here (~5 GB per influence matrix at 18 600); it keeps its
+maker's 2.5 m (2 466).
 
-Why these numbers (capytaine, deep water, ω up to 2.5 rad/s, λ_min = 9.9 m;
-differences are max |coarse − fine| / max |fine| of A_ii, B_ii, |X_i| at 0.6, 1.2 and
-2.5 rad/s against the mesh with 4× the panels, :mod:`models.vessel.mesh_convergence`):
-the default ship at 2 m (≈ λ_min/5, 10 rows over its draft) is within 1 % in surge, heave
-and pitch, not in sway, roll and yaw (up to 3.9 %: :data:`~models.vessel.hull_build.DEFAULT_SHIP`);
-the cylinder R = 5 m, T = 10 m converges at first order in the panel size, slowest in
-roll and pitch: at 2 m (the old default, 16 sides) A33 differs by 2.9 %, at R/5 = 1 m
-by 1.5 % and A44 = A55 by 2.4 %, at R/6 = 0.833 m (40 sides, 12 rows) by 1.2 % and
-1.7 % (the largest), |X| 0.9 %. The box converges slowly at its sharp bilges: 12 × 5 ×
-1.25 m at B/6 = 0.833 m (2 rows over the draft) is off by 15 % in B44 and 7 % in B55,
-with 6 rows still 8.5 % and 5.6 % (A and |X| within 3 %); its report says so, and the
-rule does not go finer for it (roll damping is mostly viscous; a finer --panel-size
-costs as the panels² to ³). Each build checks its own mesh the same way.
+Why these numbers (capytaine, deep water, ω up to 2.5 rad/s, λ_min = 9.9 m; errors of the
+database's mesh as :mod:`models.vessel.mesh_convergence` estimates them, and the RAO
+against an extrapolation to zero panel size, docs/vessel.md "RAO accuracy near
+resonance"): the cylinder R = 5 m, T = 10 m converges at first order in the panel size;
+at R/6 = 0.833 m (800 panels) its heave RAO was −2.5 % at 5 and 6 s (the flank of its
+7.2 s resonance, 1.4 % damped), at R/10 = 0.5 m (1984 panels, 64 sides, 20 rows) −1.5 %,
+and within 0.4 % at 9, 12 and 16 s; its report's largest coefficient error is A44 = A55
+at 2.5 rad/s, 2.6 %, and its heave RAO next to the resonance (0.9 rad/s) 5 %. The box
+converges slowly at its sharp bilges (12 × 5 × 1.25 m at B/6 = 0.833 m was 15 % off in
+B44 against 4× the panels); B/10 doubles its panels (224 → 444), cheap at that size. The
+default ship (Wigley, 69 m) is set by the waves: λ_min/5 = 1.972 m (its 2 m,
+:data:`~models.vessel.hull_build.DEFAULT_SHIP`) against L/24 = 2.875 m; its RAO on its
+resonances' flanks is within 1.9 % (roll), so the Wigley keeps n = 6 (n = 10 would give
+1.725 m, 1296 panels, for a ship of this length). Each build checks its own mesh: see its
+mesh_convergence.txt, and give a smaller --panel-size where it says "NOT within".
 """
 from __future__ import annotations
 
