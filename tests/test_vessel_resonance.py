@@ -9,9 +9,9 @@ level, no FMU.
 
 The cause: the non-linear Froude-Krylov pressure has a mean (second-order) surge force along
 the waves (80 N here, −2 mm on the 40 s springs). Nothing holds the free hull, so it drifts
-downwave ever faster (4.2 cm/s, 20 m after 900 s) and meets the waves at the encounter
-frequency ω_e = ω − kU, closer to its heave resonance; there the RAO is steep, so 0.4 % in
-frequency is 12 % in heave. The linear model has no mean force and stays put. The
+downwave ever faster (4.65 cm/s by 900 s) and meets the waves at the encounter
+frequency ω_e = ω − kU, closer to its heave resonance; there the RAO is steep, so 0.43 % in
+frequency is 13 % in heave. The linear model has no mean force and stays put. The
 frequency-domain RAO at ω_e (:func:`models.vessel.rao.frequency_domain_rao` with ``speed``,
 an independent solution of the impedance) predicts what the non-linear run shows, and on
 springs the two models agree at ω: the non-linear path puts no energy of its own into the
@@ -56,12 +56,12 @@ def cylinder():
 
 
 @lru_cache(maxsize=None)
-def run(moored: bool):
+def run(moored: bool, nonlinear: bool = True):
     """Times (n,), pose from equilibrium (n, 6), velocity (n, 6) and parameters of the
-    non-linear cylinder in the 7 s waves, free or on 40 s surge and sway springs."""
+    non-linear (or linear) cylinder in the 7 s waves, free or on 40 s surge and sway springs."""
     db, params, _ = cylinder()
     spring = 2 * db.rho * db.volume * (2 * np.pi / 40.0) ** 2 if moored else 0.0
-    params = replace(params, nonlinear=True, surge_stiffness=spring, sway_stiffness=spring)
+    params = replace(params, nonlinear=nonlinear, surge_stiffness=spring, sway_stiffness=spring)
     return (*regular_wave_run(db, params, PERIOD, HEIGHT, DURATION, PERIOD / 50, RAMP), params)
 
 
@@ -74,24 +74,32 @@ def heave_rao(params: VesselParameters, speed: float = 0.0) -> float:
 
 
 def test_moored_cylinder_at_its_heave_resonance_keeps_the_linear_first_harmonic():
-    """On springs the non-linear first-harmonic heave is the linear RAO's at every window to
-    0.5 % (measured +0.04 % at 360, 660 and 900 s, 0.2334 m against 0.2333 m): the
-    non-linear path adds no energy at the resonance over 900 s."""
+    """On springs the non-linear first-harmonic heave is the linear time-domain model's at
+    every window to 0.1 % (measured +0.03 %, +0.02 %, +0.02 % at 360, 660 and 900 s), and
+    the linear RAO's to 0.5 % from 660 s (measured +0.08 %, +0.02 %, 0.2412 m against
+    0.2410 m): the non-linear path adds no energy at the resonance over 900 s. At 360 s
+    both models are still 0.6 % below the RAO: the start's free heave (7.21 s, 1.4 % of
+    critical: a decay time of 85 s) is not yet gone from the 10-period fit."""
     t, pose, _, params = run(True)
+    t_lin, pose_lin, _, _ = run(True, nonlinear=False)
     linear = heave_rao(params) * HEIGHT / 2
     for end in WINDOWS:
         heave = abs(window_harmonic(t, pose, PERIOD, end)[1][HEAVE])
-        print(f"moored, to {end:g} s: heave {heave:.4f} m, linear RAO {linear:.4f} m")
-        assert heave == pytest.approx(linear, rel=0.005), end
+        time_domain = abs(window_harmonic(t_lin, pose_lin, PERIOD, end)[1][HEAVE])
+        print(f"moored, to {end:g} s: heave {heave:.4f} m, linear model {time_domain:.4f} m, "
+              f"linear RAO {linear:.4f} m")
+        assert heave == pytest.approx(time_domain, rel=0.001), end
+        if end > 360.0:
+            assert heave == pytest.approx(linear, rel=0.005), end
 
 
 def test_free_cylinder_at_its_heave_resonance_follows_its_encounter_frequency():
     """Free, the hull drifts downwave (x decreasing in head seas) ever faster, and its
     first-harmonic heave grows beyond the linear model's (which stays at the rest position),
     as the RAO at the encounter frequency of its drift speed U over each window says: within
-    2 % at each window (measured −1.1, −0.3, −0.6 %: the heave lags the slowly rising U by
+    2 % at each window (measured −1.7, −0.4, −0.7 %: the heave lags the slowly rising U by
     its decay time), while the linear RAO at ω is left by more than 8 % at 900 s (measured
-    0.2596 m against 0.2333 m, U = 4.2 cm/s)."""
+    0.2718 m against 0.2410 m, U = 4.65 cm/s)."""
     t, pose, velocity, params = run(False)
     at_rest = heave_rao(params) * HEIGHT / 2
     for end in WINDOWS:
@@ -121,7 +129,7 @@ def test_five_percent_critical_pitch_damping_keeps_the_parametric_pitch_down():
     """Undamped (radiation only: 0.03 % of critical in pitch), the pitch the abrupt start
     leaves at the 11.9 s pitch period is amplified by the heave at the wave period
     modulating the pitch restoring (2:1, Mathieu): from 0.018 rad peak to peak in the first
-    100 s to 0.147 rad over 600–900 s (0.1445 at 20 ms steps; asserted > 0.06 and > 3× the
+    100 s to 0.101 rad over 600–900 s (0.1006 at 20 ms steps; asserted > 0.06 and > 3× the
     start's). With 5 % of critical (9.4e5 N·m·s/rad) the start transient decays within a
     minute and the forced pitch, 0.0053 rad peak to peak (the linear RAO's), is all that is
     left over 600–900 s: asserted < 0.008 rad, well within the 0.03 rad asked for."""
