@@ -92,7 +92,8 @@ def test_the_first_order_fit_and_the_observed_order():
     f₀ + c·h gives f₀ and its error exactly and the order 1; f₀ + c·h^1.8 the order 1.8 and a
     first-order error estimate above the true one (the fit is conservative where the
     convergence is faster); an oscillating sequence no order
-    and the flag; a zero of the coefficient (round-off values) no order and no flag."""
+    and the flag; a zero of the coefficient (round-off values) no order and no flag. With two
+    meshes the fit is the line through them (Richardson's at first order), without an order."""
     from models.vessel.mesh_convergence import estimate
     h = np.array([0.311, 0.445, 0.597])
     values = np.column_stack([2.0 + 0.3 * h, 1.0 - 0.2 * h ** 1.8, 1.0 + 0.01 * np.array([1.0, -1.0, 1.0]),
@@ -102,6 +103,10 @@ def test_the_first_order_fit_and_the_observed_order():
     assert est["order"][0] == pytest.approx(1.0, abs=1e-9) and est["order"][1] == pytest.approx(1.8, abs=1e-9)
     assert 0.2 * 0.445 ** 1.8 < est["error"][1] < 2.5 * 0.2 * 0.445 ** 1.8
     assert est["regular"] == [True, True, False, True] and est["order"][2:] == [None, None]
+    two = estimate(h[:2], values[:2, :2], own=0)                    # a mesh file and its subdivision
+    assert two["converged"][0] == pytest.approx(2.0, rel=1e-12) and two["order"] == [None, None]
+    line = 1.0 - 0.2 * 0.311 ** 1.8 + 0.311 * 0.2 * (0.445 ** 1.8 - 0.311 ** 1.8) / (0.445 - 0.311)
+    assert two["converged"][1] == pytest.approx(line, rel=1e-12)
 
 
 def _cylinder_rao(panel_size: float, omega, params, spec):

@@ -18,8 +18,8 @@ frame, SI units.
 
 A parametric hull without a ``panel_size`` gets the panel rule's
 (:mod:`models.vessel.panel_rule`, from the hull and the last frequency). Every FMU build
-also estimates the error of its mesh from coarser ones (:mod:`models.vessel.mesh_convergence`:
-:meth:`HullSpec.comparison_meshes`), prints the figure and bundles it (``mesh_convergence.json``
+also estimates the error of its mesh from two more meshes (:mod:`models.vessel.mesh_convergence`:
+:meth:`HullSpec.comparison_meshes`), prints the report and bundles it (``mesh_convergence.json``
 and ``.txt``); the report is cached beside the database (``vessel_conv_<sha256>.json``).
 The diffraction force is extended above the last frequency to ``tail_omega``
 (:mod:`models.vessel.hydrodb`'s tail), so that short seas run.
@@ -120,14 +120,14 @@ class HullSpec:
             return float(full["panel_size"])
         return panel_rule.panel_size(self.kind, full, self.frequencies()[-1], self.g)
 
-    def _shape(self, coarsen: float = 1.0) -> dict:
-        """The maker's keyword arguments (panel size resolved; ``coarsen``: the panel size
+    def _shape(self, scale: float = 1.0) -> dict:
+        """The maker's keyword arguments (panel size resolved; ``scale``: the panel size
         multiplied by it, and the Wigley's draft rows divided by it, rounded: about
-        1/coarsen² the panels)."""
-        shape = {**self.shape, "panel_size": self.panel_size() * coarsen}
-        if coarsen != 1.0 and self.kind == "wigley":
+        1/scale² the panels)."""
+        shape = {**self.shape, "panel_size": self.panel_size() * scale}
+        if scale != 1.0 and self.kind == "wigley":
             rows = shape.get("draft_divisions", keyword_defaults(hulls.wigley)["draft_divisions"])
-            shape["draft_divisions"] = max(2, round(rows / coarsen))
+            shape["draft_divisions"] = max(2, round(rows / scale))
         return shape
 
     def mesh(self) -> Mesh:
@@ -138,13 +138,14 @@ class HullSpec:
 
     def comparison_meshes(self) -> list[tuple[Mesh, str]]:
         """The meshes the convergence report solves besides the database's, and how each
-        was made: a parametric hull's with the panel size × √2 and × 2 (:data:`COARSENING`;
-        about ½ and ¼ the panels), a mesh file's every panel split in 4."""
+        was made: a parametric hull's with the panel size scaled by :data:`REFINEMENT`
+        (× 1/√2 and × √2, about 2× and ½ the panels; the semisub's × √2 and × 2), a mesh
+        file's every panel split in 4."""
         if self.kind == "mesh":
             return [(self.mesh().subdivided(), "every panel split in 4")]
         out = []
         for factor in REFINEMENT["other" if self.kind == "semisub" else "symmetric"]:
-            shape = self._shape(coarsen=factor)
+            shape = self._shape(scale=factor)
             how = f"panel size {shape['panel_size']:.4g} m"
             if self.kind == "wigley":
                 how += f", {shape['draft_divisions']} rows"
