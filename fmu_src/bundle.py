@@ -159,9 +159,8 @@ def slave_module(model: str, package: str, script_module: str) -> str:
     dotted = f"{package}.{script_module.replace('/', '.')}"
     return (f'"""The slave module of {model}.fmu (resources/slavemodule.txt; fmu_src/bundle.py). pythonfmu runs\n'
             f'it at every fmi2Instantiate: it makes nothing new (fmu_src/slave_support.py, hold_slave_module)."""\n'
-            f"from {package}.fmu_src.slave_support import collector_paused, hold_slave_module\n\n"
-            f"with collector_paused():\n"
-            f"    from {dotted} import {model}\n"
+            f"from {dotted} import {model}\n"
+            f"from {package}.fmu_src.slave_support import hold_slave_module\n\n"
             f"hold_slave_module(globals(), locals())\n")
 
 

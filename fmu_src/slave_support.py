@@ -27,12 +27,6 @@ state holds only registered variables (as JSON). ``ProjectSlave`` fills those ga
   resources folder on ``sys.path`` again: ``hold_slave_module`` and ``ProjectSlave``'s
   constructor keep that from accumulating (the slave module only imports the class,
   fmu_src/bundle.py), so a host can instantiate and free an FMU without end.
-* Loading: the slave module imports the slave's code, and the first instance of a
-  process loads the compiled kernels, with Python's cyclic garbage collector paused
-  (``collector_paused``; restored as it was when the import or that constructor ends):
-  they create some 10⁵ objects that all stay alive (numba's typing and lowering
-  registries above all), and the collector's passes over them during the load freed
-  nothing and cost about 0.1 s of TetherCage's start-up in fmpy.
 * ``get_real``/``set_real`` (and the Integer and Boolean ones) are pythonfmu's, made
   cheap per call. pythonfmu looks every value reference up in ``self.vars``,
   checks its type with ``isinstance`` and appends to a list, variable by variable, on
@@ -49,11 +43,9 @@ state holds only registered variables (as JSON). ``ProjectSlave`` fills those ga
 from __future__ import annotations
 
 import ctypes
-import gc
 import sys
-from contextlib import contextmanager
 from dataclasses import fields
-from functools import partial, wraps
+from functools import partial
 from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
@@ -177,35 +169,6 @@ def _forget_repeated_path(folder: str | None) -> None:
         sys.path[first:] = [path for path in sys.path[first:] if path != folder]
 
 
-@contextmanager
-def collector_paused():
-    """Python's cyclic garbage collector paused for the block (loading the FMU's code and
-    kernels: see the module docstring), enabled again afterwards if it was running."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
-
-
-def _collector_paused_in(constructor):
-    """``constructor`` (a slave's ``__init__``) run with the collector paused the first time
-    in the process (the instance that loads the compiled kernels; later ones as they were,
-    so that what an instance leaves to the collector is collected as it goes)."""
-    first = [True]
-
-    @wraps(constructor)
-    def __init__(self, *args, **kwargs):
-        if not first[0]:
-            return constructor(self, *args, **kwargs)
-        first[0] = False
-        with collector_paused():
-            return constructor(self, *args, **kwargs)
-    return __init__
-
-
 def _marking_initialised(method):
     """``exit_initialization_mode`` that marks the slave initialised when it succeeds
     (``ProjectSlave.initialised``: from then on the model has its fixed parameters)."""
@@ -257,8 +220,6 @@ class ProjectSlave(Fmi2Slave):
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
-        if "__init__" in cls.__dict__:
-            cls.__init__ = _collector_paused_in(cls.__dict__["__init__"])
         if "exit_initialization_mode" in cls.__dict__:
             cls.exit_initialization_mode = _marking_initialised(cls.__dict__["exit_initialization_mode"])
         _guard_entries(cls)
