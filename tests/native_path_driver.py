@@ -80,6 +80,14 @@ def launch(t):
     return out + back, rate + back_rate
 
 
+def jump_payout(t, ramp=0.0):
+    """Pay-out (m) and rate (m/s) at t (s) of 1 m/s from rest at 0, reached over a linear
+    ramp of ``ramp`` s (0: at once; the position the rate's exact integral)."""
+    if t < ramp:
+        return 0.5 * t * t / ramp, t / ramp
+    return t - 0.5 * ramp, 1.0
+
+
 TINY_STEP = 1e-11
 """The last step of the ``tiny_*`` scenarios (s): a master's closing step (OMSimulator's 6.7e-12 s)."""
 
@@ -109,6 +117,8 @@ SCENARIOS = {
     "payout": ({"tether.length": 100.0, "tether.elements": 50}, 5000,
                lambda t: {**dict(zip(SHEAVE, wave(0.5, 6.5, t))), **dict(zip(WINCH, payout(t)))}),
     "launch": ({}, 20000, lambda t: {**dict(zip(SHEAVE, wave(0.5, 6.5, t))), **dict(zip(WINCH, launch(t)))}),
+    "payout_jump": ({"tether.length": 100.0, "tether.elements": 50}, 300,
+                    lambda t: dict(zip(WINCH, jump_payout(t)))),
     "tiny_last_step": ({"tether.length": 100.0, "tether.elements": 50}, 601, tiny_last(1e-4)),
     "tiny_step_jump": ({"tether.length": 100.0, "tether.elements": 50}, 601, tiny_last(1000.0)),
     "bad_input": ({}, 300, lambda t: dict(zip(SHEAVE, wave(1.0, 6.5, t) if t < 2.0 else (math.nan, 0.0, 0.0)))),

@@ -23,8 +23,9 @@ from models.tether.tether_params import TetherCageParameters
 DRIVER = Path(__file__).with_name("native_path_driver.py")
 # scenario: the step refused with fmi2Error (a NaN or inf input; a pay-out jump no step can make)
 REFUSED = {"bad_input": 200, "winch_bad_input": 200, "tiny_step_jump": 600}
-# 100 m in 50 elements of 2 m (a last step of 1e-11 s in the tiny_* ones); the defaults, 1730 m in 50 of 34.6 m
-PAYOUT_SCENARIOS = ("payout", "tiny_last_step", "tiny_step_jump", "launch")
+# 100 m in 50 elements of 2 m (a last step of 1e-11 s in the tiny_* ones; 1 m/s at once from rest in
+# payout_jump); the defaults, 1730 m in 50 of 34.6 m
+PAYOUT_SCENARIOS = ("payout", "payout_jump", "tiny_last_step", "tiny_step_jump", "launch")
 WARNING, ERROR = 1, 3
 ALL_SCENARIOS = {**SCENARIOS, **WINCH_SCENARIOS}
 

@@ -65,6 +65,7 @@ import math
 from models.tether.cage_wake import wake_advance, wake_force, wake_release
 from models.jit import njit
 from models.tether.snap_load import MIN_RISE_RATE, RETENSION_FRACTION, SLACK_FRACTION
+from models.tether.tether_params import MIN_MAX_STEP
 
 # prm indices
 P_W_CAGE = 0        # in-water weight of cage + ROV, N
@@ -90,7 +91,8 @@ P_TOP_OFF = 19      # its mass per length on the off-diagonal (0 lumped, m/6 con
 P_TOP_HALF_W = 20   # half its in-water weight per length, N/m
 P_WAKE_MODEL = 21   # wake.model (cage_wake.LEE_FORCE, cage_wake.RELATIVE_DRAG)
 P_WAKE_GAIN = 22    # wake.lee_force_coefficient, N·s/m
-N_PRM = 23
+P_WAVE_SPEED = 23   # the largest strain-wave speed sqrt(EA/m) of the layout, m/s (SWITCH_TRANSITS)
+N_PRM = 24
 
 # pay indices: the deployed length's state (``pay``, float64 array of N_PAY)
 PAY_TOP = 0         # unstretched length of the top element (element 0) now, m
@@ -125,6 +127,29 @@ N_WK = 17
 
 KV_ONSET_STRAIN = 1e-5
 """Strain over which the Kelvin-Voigt damper engages after an element turns taut (see module doc)."""
+
+SWITCH_TRANSITS = 1.5
+"""Most strain-wave transits l/c of an element a substep may span in which that element
+turns slack or taut (its elongation changes sign); a longer substep asks ``advance``'s
+caller to refine the step (``hht_substep``, ``advance``).
+
+Why: the implicit step averages the element forces of its two ends (the trapezoidal rule
+for HHT's α = 0, exactly: ΔE_kinetic = ½(F₀ + F₁)·Δu), which is exact for the linear
+taut element but not across its kink at zero elongation. An element going from
+elongation d₀ > 0 to d₁ ≤ 0 in one substep releases ½k·d₀·(d₀ − d₁) of work for the
+½k·d₀² it stored, so the step creates ½k·d₀·|d₁| of energy (k = EA/l); going taut it
+destroys ½k·|d₀|·d₁. Relative to the element's strain energy the error is of the order
+of (c·dt/l)², the square of the substep in transits. Where the substep spans few
+transits HHT-α's dissipation (α = −0.05) takes it out; at c·dt/l ≈ 20 (2 m elements,
+10 ms: ROPOS's 100 m in 50 elements) the element modes the step cannot resolve gain
+energy at every slack/taut switch until the tension reaches 1e8 N, behind converged
+Newton iterations (an abrupt pay-out of 1 m/s, whose strain wave slackens the tether
+and snaps it taut again; the same with the pay-out replaced by a sheave moving down at
+1 m/s over a tether at rest). Measured on that tether under a 2 m, 4 s sheave heave
+(slack and snap every cycle): bounded up to 1.8 transits, 9e6 N at 1.94; 1.5 leaves a
+margin and keeps the default tether (1730 m in 50 elements: 8.9 ms a transit, 1.12 at
+``solver.max_step`` = 10 ms) through its slack and snap unrefined, bit for bit as
+before."""
 
 _MIN_LINE_STEP = 1.0 / 256.0
 """Smallest fraction of a Newton step the line search tries before accepting it anyway."""
@@ -254,9 +279,12 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
                 wake, wk):
     """Advance (u, v, a, force, tens) by one HHT-α step to a time where Ż = zd1.
 
-    Returns (Newton solves used, slack elements at the end of the step); Newton solves
-    −1 when a residual was not finite (the substep stopped there; ``u``, ``v``, ``a``,
-    ``force`` and ``tens`` are then garbage).
+    Returns (Newton solves used, slack elements at the end of the step, transits):
+    Newton solves −1 when a residual was not finite (the substep stopped there; ``u``,
+    ``v``, ``a``, ``force`` and ``tens`` are then garbage); transits the largest
+    ``dt·c/l`` over the elements whose elongation changed sign in the step, divided by
+    ``SWITCH_TRANSITS`` (c = ``prm[P_WAVE_SPEED]``; 0 when none did): above 1 the step
+    was too long for that slack/taut switch (``SWITCH_TRANSITS``).
 
     ``force`` holds F at the start of the step on entry and F at its end on exit (``tens``
     the element tensions there). Newton stops when every nodal force residual is below
@@ -318,7 +346,7 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
                 norm = abs(res)
             total += res
         if total - total != 0.0:        # some residual is NaN or inf: nothing to converge to
-            return -1, n_slack
+            return -1, n_slack, 0.0
         if converged or iters == max_iter:
             break
         if norm > (1.0 - 1e-4 * step) * norm_prev and step > _MIN_LINE_STEP:
@@ -338,9 +366,14 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
         norm_prev = norm
         step = 1.0
         iters += 1
+    transits = 0.0
+    per_length = dt * prm[P_WAVE_SPEED] / SWITCH_TRANSITS
+    for i in range(n):
+        if (u[i + 1] - u[i] > 0.0) != (ut[i + 1] - ut[i] > 0.0) and per_length * el[3, i] > transits:
+            transits = per_length * el[3, i]
     u[:] = ut
     v[:] = vt
-    return iters, n_slack
+    return iters, n_slack, transits
 
 
 @njit
@@ -413,7 +446,7 @@ def reframe(zdd, a, force, mdiag, moff, st):
 
 @njit
 def advance(n_sub, dt, zd0, zdd, rate, u, v, a, force, tens, el, fext, mdiag, moff, prm,
-            parcels, st, wk, pay):
+            parcels, st, wk, pay, refinement):
     """Advance ``n_sub`` steps of ``dt`` (s) with the frame at Ż(τ) = zd0 + zdd·τ (z down).
 
     The frame moves with the tether's material at the sheave: the sheave's velocity plus
@@ -425,8 +458,16 @@ def advance(n_sub, dt, zd0, zdd, rate, u, v, a, force, tens, el, fext, mdiag, mo
     Updates the wake parcels, the slack flag (some element slack at the end of the last
     substep), the outputs in ``st`` and the snap counter (``count_snap``, on the cage
     tension at the end of the ``n_sub`` steps). Returns 0, or the substep k (1-based)
-    whose equations gave a non-finite residual (``hht_substep``): the advance stopped
-    there and the state is garbage (the caller restores it).
+    whose equations gave a non-finite residual (``hht_substep``), or −f when a substep
+    switched an element between slack and taut over more than ``SWITCH_TRANSITS`` of its
+    strain-wave transits (f > 1: the substep divided by f would not); in both cases the
+    advance stopped there and the state is garbage (the caller restores it; for −f it
+    takes the step again in substeps divided by a power of two ≥ f).
+
+    ``refinement`` (1, or the power of two the caller divided its substeps by): the wake
+    releases its parcels every ``round(interval/(dt·refinement))`` substeps of
+    ``dt·refinement``, counted ``1/refinement`` a substep (exact in binary), so a
+    refined step releases at the times the unrefined one would.
     """
     n = tens.shape[0]
     reframe(zdd, a, force, mdiag, moff, st)
@@ -448,10 +489,12 @@ def advance(n_sub, dt, zd0, zdd, rate, u, v, a, force, tens, el, fext, mdiag, mo
         mdiag[n] = m_node + dm
         u_end_old = u[n]
         wake_step = wake
-        iters, n_slack = hht_substep(dt, zd_end, zdd, u, v, a, force, tens, el, fext, mdiag,
-                                     moff, prm, wake, wk)
+        iters, n_slack, transits = hht_substep(dt, zd_end, zdd, u, v, a, force, tens, el, fext, mdiag,
+                                               moff, prm, wake, wk)
         if iters < 0:
             return k + 1
+        if transits > 1.0:
+            return -math.ceil(transits)
         if iters >= int(prm[P_MAX_ITER]):
             st[S_NEWTON_FAIL] += 1.0
         if iters > st[S_MAX_ITER]:
@@ -462,8 +505,8 @@ def advance(n_sub, dt, zd0, zdd, rate, u, v, a, force, tens, el, fext, mdiag, mo
             wake = (wake[0], wake[1], u_w, b_w)
             # Release every round(interval/dt) steps: a whole number of steps, so hosts
             # whose step sizes jitter in the last bit (libcosim) release at the same steps.
-            st[S_SINCE_RELEASE] += 1.0
-            if st[S_SINCE_RELEASE] >= max(1.0, math.floor(prm[P_RELEASE] / dt + 0.5)):
+            st[S_SINCE_RELEASE] += 1.0 / refinement
+            if st[S_SINCE_RELEASE] >= max(1.0, math.floor(prm[P_RELEASE] / (dt * refinement) + 0.5)):
                 st[S_HEAD] = wake_release(parcels, int(st[S_HEAD]), zd_end + v[n], prm[P_V_MIN])
                 st[S_SINCE_RELEASE] = 0.0
         st[S_SLACK] = 1.0 if n_slack > 0 else 0.0
@@ -502,6 +545,91 @@ def count_snap(st, prm, step):
             st[S_SINCE_SNAP] = 0.0
 
 
+@njit(inline="always")
+def copy_into(source, target, k, save):
+    """``target[k:k+m] = source`` (``save``) or ``source = target[k:k+m]``, m = len(source); returns k + m."""
+    m = source.shape[0]
+    if save:
+        for j in range(m):
+            target[k + j] = source[j]
+    else:
+        for j in range(m):
+            source[j] = target[k + j]
+    return k + m
+
+
+@njit(inline="always")
+def keep(restore, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay):
+    """Copy everything a step changes into ``backup`` (``restore`` False) or back from it
+    (True): the nodal and element state, the parts of the mass, load and element arrays the
+    pay-out and the cage's added mass change (nodes 0, 1 and N of ``mdiag``, 0 and 1 of
+    ``fext``, element 0 of ``moff`` and ``el``), ``st``, ``host``, ``pay`` and the wake
+    parcels: ~0.45 µs a step at N = 50 (470 floats, 0.25 µs of them the parcels; the model
+    step at rest takes ~6 µs, one through fmpy ~25 µs of CPU)."""
+    save = not restore
+    k = copy_into(u, backup, 0, save)
+    k = copy_into(v, backup, k, save)
+    k = copy_into(a, backup, k, save)
+    k = copy_into(force, backup, k, save)
+    k = copy_into(tens, backup, k, save)
+    k = copy_into(st, backup, k, save)
+    k = copy_into(host, backup, k, save)
+    k = copy_into(pay, backup, k, save)
+    k = copy_into(parcels.reshape(parcels.size), backup, k, save)
+    n = tens.shape[0]
+    if restore:
+        el[0, 0], el[1, 0], el[2, 0], el[3, 0] = backup[k], backup[k + 1], backup[k + 2], backup[k + 3]
+        fext[0], fext[1], moff[0] = backup[k + 4], backup[k + 5], backup[k + 6]
+        mdiag[0], mdiag[1], mdiag[n] = backup[k + 7], backup[k + 8], backup[k + 9]
+    else:
+        backup[k], backup[k + 1], backup[k + 2], backup[k + 3] = el[0, 0], el[1, 0], el[2, 0], el[3, 0]
+        backup[k + 4], backup[k + 5], backup[k + 6] = fext[0], fext[1], moff[0]
+        backup[k + 7], backup[k + 8], backup[k + 9] = mdiag[0], mdiag[1], mdiag[n]
+
+
+@njit
+def advance_resolved(n_sub, dt, zd0, zdd, rate, u, v, a, force, tens, el, fext, mdiag, moff, prm, parcels, st, wk,
+                     pay, host, backup):
+    """``advance`` (arguments alike) with its substeps refined where a slack/taut switch
+    asks: when a substep turns an element slack or taut over more than
+    ``SWITCH_TRANSITS`` of its strain-wave transits (``advance`` returns −f), the state
+    is put back from ``backup`` (``keep``'s of the state before, ``host`` with it: the
+    caller saved it) and the advance taken again in substeps divided by the smallest
+    power of two ≥ f, and again should a shorter element switch then. Returns
+    ``advance``'s 0 or failed substep, or −1 when the substeps would be shorter than
+    ``MIN_MAX_STEP`` (the state put back). An advance no switch asks to refine is
+    ``advance``'s arithmetic, bit for bit."""
+    refinement = 1
+    while True:
+        failed = advance(n_sub * refinement, dt / refinement, zd0, zdd, rate, u, v, a, force, tens, el, fext, mdiag,
+                         moff, prm, parcels, st, wk, pay, refinement)
+        if failed >= 0:
+            return failed
+        keep(True, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
+        needed = refinement * -failed
+        while refinement < needed:
+            refinement *= 2
+        if dt / refinement < MIN_MAX_STEP:
+            return -1
+
+
+OVERSTRAINED, CAGE_ABOVE_SHEAVE = 1, 2
+
+
+@njit(inline="always")
+def incredible(u, el, deployed):
+    """Whether the state ``u`` (m) is outside what the model represents
+    (``tether_bounds``): 0 when not, ``OVERSTRAINED`` when an element is strained beyond 1
+    (elongation beyond its unstretched length 1/``el[3]``), ``CAGE_ABOVE_SHEAVE`` when the
+    cage node is at or above the sheave (``deployed``: the deployed length, m, so the
+    cage's depth below the sheave is ``deployed + u[N]``)."""
+    n = el.shape[1]
+    for i in range(n):
+        if (u[i + 1] - u[i]) * el[3, i] > 1.0:
+            return OVERSTRAINED
+    return CAGE_ABOVE_SHEAVE if deployed + u[n] <= 0.0 else 0
+
+
 # Columns of the per-sample record written by advance_series.
 R_TOP, R_CAGE_T, R_U_END, R_V_END, R_A_END, R_SLACK, R_SNAPS = range(7)
 N_RECORD = 7
@@ -509,25 +637,52 @@ N_RECORD = 7
 
 @njit
 def advance_series(n_sub, dt, zd, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
-                   parcels, st, wk, pay, record):
+                   parcels, st, wk, pay, deployed, record):
     """Run ``advance`` once per input sample k (sheave Ż = zd[k], Z̈ = zdd[k], z down).
 
     Each sample spans ``n_sub`` steps of ``dt``; the state at the end of sample k goes to
     ``record[k]`` (columns ``R_*``). This is the FMU's do_step loop without the host,
-    and without pay-out (the deployed length stays). Returns −1, or the first sample
-    whose ``advance`` failed (a non-finite residual; the loop stopped there, the state is
-    garbage and ``record`` filled up to the sample before).
+    and without pay-out (the deployed length stays; ``deployed``, m). Returns (−1, 0, 0),
+    or the first sample whose ``advance`` failed, its return value (a non-finite residual
+    or a slack/taut switch its substeps are too long for) and ``incredible``'s of the
+    state after it (0 when the advance failed): the loop stopped there, the state is
+    garbage and ``record`` filled up to the sample before.
     """
-    n = tens.shape[0]
     for k in range(zd.shape[0]):
-        if advance(n_sub, dt, zd[k], zdd[k], 0.0, u, v, a, force, tens, el, fext, mdiag, moff, prm,
-                   parcels, st, wk, pay):
-            return k
-        record[k, R_TOP] = st[S_TOP]
-        record[k, R_CAGE_T] = st[S_CAGE_T]
-        record[k, R_U_END] = u[n]
-        record[k, R_V_END] = v[n]
-        record[k, R_A_END] = a[n]
-        record[k, R_SLACK] = st[S_SLACK]
-        record[k, R_SNAPS] = st[S_SNAPS]
-    return -1
+        failed = advance(n_sub, dt, zd[k], zdd[k], 0.0, u, v, a, force, tens, el, fext, mdiag, moff, prm,
+                         parcels, st, wk, pay, 1)
+        outside = 0 if failed else incredible(u, el, deployed)
+        if failed or outside:
+            return k, failed, outside
+        record_sample(record[k], u, v, a, st)
+    return -1, 0, 0
+
+
+@njit(inline="always")
+def record_sample(row, u, v, a, st):
+    """``row`` (N_RECORD) ← the state's columns ``R_*``."""
+    n = u.shape[0] - 1
+    row[R_TOP] = st[S_TOP]
+    row[R_CAGE_T] = st[S_CAGE_T]
+    row[R_U_END] = u[n]
+    row[R_V_END] = v[n]
+    row[R_A_END] = a[n]
+    row[R_SLACK] = st[S_SLACK]
+    row[R_SNAPS] = st[S_SNAPS]
+
+
+@njit
+def resolved_sample(n_sub, dt, zd, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm, parcels, st, wk, pay,
+                    host, backup, deployed, row):
+    """One sample of ``advance_series`` (arguments alike; ``zd``, ``zdd`` its sheave
+    velocity and acceleration) with the substeps ``advance_resolved`` refines: the state
+    saved into ``backup`` first (``keep``, ``host`` with it), ``row`` the sample's record.
+    Returns (``advance_resolved``'s value, ``incredible``'s of the state after it, 0 when
+    it failed); the state is garbage unless both are 0."""
+    keep(False, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
+    failed = advance_resolved(n_sub, dt, zd, zdd, 0.0, u, v, a, force, tens, el, fext, mdiag, moff, prm, parcels,
+                              st, wk, pay, host, backup)
+    outside = 0 if failed else incredible(u, el, deployed)
+    if failed == 0 and outside == 0:
+        record_sample(row, u, v, a, st)
+    return failed, outside

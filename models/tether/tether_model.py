@@ -75,7 +75,7 @@ from models.jit import njit
 from models.tether import tether_payout
 from models.tether.tether_bounds import input_bounds
 from models.tether.tether_layout import TetherLayout
-from models.tether.tether_params import TetherCageParameters
+from models.tether.tether_params import MIN_MAX_STEP, TetherCageParameters
 from models.tether.sheave_inputs import (N_REPORT, N_SHEAVE, R_ELAPSED, R_TOLERANCE, check_velocity,
                                          derived_velocity, remember, restart_check)
 
@@ -138,58 +138,20 @@ _P_HEAVE_MAX, _P_SPEED_MAX, _P_ACCELERATION_MAX = K.N_PRM, K.N_PRM + 1, K.N_PRM 
 _N_PRM = K.N_PRM + 3
 
 # _step_core's status: 0 fine; the first Newton failure (a warning); an input out of its
-# bounds (nothing changed); an output or (from _SOLVE_FAILED + substep) the solve not
-# finite (the state restored to the one before the step)
-_FIRST_NEWTON_FAILURE, _BAD_HEAVE, _BAD_VELOCITY, _BAD_ACCELERATION = range(1, 5)
+# bounds (nothing changed); a solution outside the model (an element strained beyond 1,
+# the cage above the sheave: _OUTSIDE + tether_kernel.incredible's value), a slack/taut
+# switch no substep of MIN_MAX_STEP resolves, an output or (from _SOLVE_FAILED +
+# substep) the solve not finite (the state restored to the one before the step)
+_FIRST_NEWTON_FAILURE, _BAD_HEAVE, _BAD_VELOCITY, _BAD_ACCELERATION, _UNRESOLVED = range(1, 6)
+_OUTSIDE = 5
+_OVERSTRAINED, _CAGE_ABOVE_SHEAVE = _OUTSIDE + K.OVERSTRAINED, _OUTSIDE + K.CAGE_ABOVE_SHEAVE
 _BAD_OUTPUT = 10
 _SOLVE_FAILED = 100
 
 
 def _backup_size(n: int) -> int:
-    """Length of ``_keep``'s backup array for N = ``n`` elements."""
+    """Length of ``K.keep``'s backup array for N = ``n`` elements."""
     return 4 * (n + 1) + n + K.N_ST + 7 + K.N_PAY + new_parcels().size + 10
-
-
-@njit(inline="always")
-def _copy(source, target, k, save):
-    """``target[k:k+m] = source`` (``save``) or ``source = target[k:k+m]``, m = len(source); returns k + m."""
-    m = source.shape[0]
-    if save:
-        for j in range(m):
-            target[k + j] = source[j]
-    else:
-        for j in range(m):
-            source[j] = target[k + j]
-    return k + m
-
-
-@njit(inline="always")
-def _keep(restore, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay):
-    """Copy everything a step changes into ``backup`` (``restore`` False) or back from it
-    (True): the nodal and element state, the parts of the mass, load and element arrays the
-    pay-out and the cage's added mass change (nodes 0, 1 and N of ``mdiag``, 0 and 1 of
-    ``fext``, element 0 of ``moff`` and ``el``), ``st``, ``host``, ``pay`` and the wake
-    parcels: ~0.45 µs a step at N = 50 (470 floats, 0.25 µs of them the parcels; the model
-    step at rest takes ~6 µs, one through fmpy ~25 µs of CPU)."""
-    save = not restore
-    k = _copy(u, backup, 0, save)
-    k = _copy(v, backup, k, save)
-    k = _copy(a, backup, k, save)
-    k = _copy(force, backup, k, save)
-    k = _copy(tens, backup, k, save)
-    k = _copy(st, backup, k, save)
-    k = _copy(host, backup, k, save)
-    k = _copy(pay, backup, k, save)
-    k = _copy(parcels.reshape(parcels.size), backup, k, save)
-    n = tens.shape[0]
-    if restore:
-        el[0, 0], el[1, 0], el[2, 0], el[3, 0] = backup[k], backup[k + 1], backup[k + 2], backup[k + 3]
-        fext[0], fext[1], moff[0] = backup[k + 4], backup[k + 5], backup[k + 6]
-        mdiag[0], mdiag[1], mdiag[n] = backup[k + 7], backup[k + 8], backup[k + 9]
-    else:
-        backup[k], backup[k + 1], backup[k + 2], backup[k + 3] = el[0, 0], el[1, 0], el[2, 0], el[3, 0]
-        backup[k + 4], backup[k + 5], backup[k + 6] = fext[0], fext[1], moff[0]
-        backup[k + 7], backup[k + 8], backup[k + 9] = mdiag[0], mdiag[1], mdiag[n]
 
 
 @njit
@@ -213,9 +175,16 @@ def _step_core(step_size, step_size_squared, max_step, heave, velocity, accelera
     ``tether_bounds``; NaN and inf fail them too): status ``_BAD_*``, nothing changed.
     A solve that is not finite (``K.advance``'s substep) or an output that is not
     (``_BAD_OUTPUT`` + its index in ``out``) puts everything back as it was before the
-    step (``_keep`` into ``backup``, ``_backup_size``). Otherwise returns
-    ``_FIRST_NEWTON_FAILURE`` when the solver's first Newton failure happened in this
-    step, else 0."""
+    step (``K.keep`` into ``backup``, ``_backup_size``), and so does a solution the model
+    cannot represent (``K.incredible``: an element strained beyond 1, the cage at or
+    above the sheave; status ``_OUTSIDE`` + its value), finite but garbage. Otherwise
+    returns ``_FIRST_NEWTON_FAILURE`` when the solver's first Newton failure happened in
+    this step, else 0.
+
+    The substeps are refined where a slack/taut switch asks (``K.advance_resolved``); a
+    step that would need substeps below ``MIN_MAX_STEP`` fails (``_UNRESOLVED``, the
+    state restored). A step that needs none takes the arithmetic it took before, bit for
+    bit."""
     if not abs(heave) <= prm[_P_HEAVE_MAX]:
         return _BAD_HEAVE
     if not abs(velocity) <= prm[_P_SPEED_MAX]:
@@ -228,17 +197,19 @@ def _step_core(step_size, step_size_squared, max_step, heave, velocity, accelera
         acc = (velocity - host[_H_PREV_V]) / host[_H_PREV_STEP]
     if not abs(acc) <= prm[_P_ACCELERATION_MAX]:
         return _BAD_ACCELERATION
-    _keep(False, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
+    K.keep(False, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
     n_sub = math.ceil(step_size / max_step - 1e-9)
     if n_sub < 1:
         n_sub = 1
     dt = step_size / n_sub
     failures = st[K.S_NEWTON_FAIL]
     rate = pay[_PAY_RATE]
-    failed = K.advance(n_sub, dt, -velocity if rate == 0.0 else rate - velocity, -acc, rate, u, v, a, force, tens,
-                       el, fext, mdiag, moff, prm, parcels, st, wk, pay)
+    failed = K.advance_resolved(n_sub, dt, -velocity if rate == 0.0 else rate - velocity, -acc, rate, u, v, a,
+                                force, tens, el, fext, mdiag, moff, prm, parcels, st, wk, pay, host, backup)
+    if failed < 0:
+        return _UNRESOLVED
     if failed:
-        _keep(True, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
+        K.keep(True, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
         return _SOLVE_FAILED + failed
     host[_H_TIME] += step_size
     host[_H_PREV_V] = velocity
@@ -256,8 +227,12 @@ def _step_core(step_size, step_size_squared, max_step, heave, velocity, accelera
     out[5] = host[_H_ACC] - a[n]
     for i in range(6):
         if out[i] - out[i] != 0.0:
-            _keep(True, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
+            K.keep(True, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
             return _BAD_OUTPUT + i
+    outside = K.incredible(u, el, length + pay[_PAY_OFFSET])
+    if outside:
+        K.keep(True, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, st, host, pay)
+        return _OUTSIDE + outside
     return _FIRST_NEWTON_FAILURE if failures == 0.0 and st[K.S_NEWTON_FAIL] > 0.0 else 0
 
 
@@ -361,6 +336,7 @@ class TetherCageModel:
         self.prm[K.P_WAKE_MODEL] = p.wake_model
         self.prm[K.P_WAKE_GAIN] = p.wake_lee_force_coefficient
         self.prm[K.P_SNAP_MERGE] = self.round_trip_time()
+        self.prm[K.P_WAVE_SPEED] = float(np.max(np.sqrt(lay.axial_stiffness / lay.mass_per_length)))
         tether_payout.top_parameters(lay, self._eta, p.water_density, p.consistent_mass, self.prm)
         self.payout_geometry = tether_payout.payout_geometry(p, lay, self.prm[K.P_SNAP_MERGE])
         self.payout_constants = tether_payout.constants_array(self.payout_geometry)
@@ -455,14 +431,19 @@ class TetherCageModel:
         K.settle_forces(self.u, self.v, self.el, self.fext, self.mdiag, self.moff, self.prm,
                         self.force, self.tens, self.wk)
         K.advance(0, 0.0, 0.0, 0.0, 0.0, self.u, self.v, self.a, self.force, self.tens, self.el, self.fext,
-                  self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk, self.pay)
+                  self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk, self.pay, 1)
 
     def allocate_work(self, n: int) -> None:
         """The work arrays for ``n`` elements (the kernel's ``wk``, the step's ``backup``,
-        ``_keep``); ``n_elements`` becomes ``n``."""
+        ``K.keep``); ``n_elements`` becomes ``n``."""
         self.n_elements = n
         self.wk = np.zeros((K.N_WK, n + 1))
         self.backup = np.empty(_backup_size(n))
+
+    def _series_arrays(self) -> tuple:
+        """The model's arrays in the order ``tether_kernel.advance_series`` takes them."""
+        return (self.u, self.v, self.a, self.force, self.tens, self.el, self.fext, self.mdiag, self.moff, self.prm,
+                self.parcels, self.st, self.wk, self.pay)
 
     def refresh_forces(self) -> None:
         """Forces and tensions of the current state, the frame moving as at the end of the
@@ -516,8 +497,10 @@ class TetherCageModel:
         and ``run`` leave it as it was).
 
         Raises ``InputError`` naming the input for an input outside its bounds
-        (``tether_bounds``; NaN and inf included), and naming the output for a step whose
-        solution is not finite; the model is then as before the step (after a pay-out's
+        (``tether_bounds``; NaN and inf included) and naming the input that drove it for
+        a step whose solution the model cannot represent (``_step_core``: an element
+        strained beyond 1, the cage at or above the sheave), and ``StepError`` naming the
+        output for a step whose solution is not finite; the model is then as before the step (after a pay-out's
         split or merge of the top element and its change of the frame's rate, which
         change no physical quantity), so a host can terminate, restore a saved state or
         retry.
@@ -599,6 +582,9 @@ class TetherCageModel:
                 name, what = "ship.heave_acceleration", ""
             raise InputError(name, what + _beyond(acceleration, b.acceleration, "m/s²", "the acceleration whose "
                                                   "inertial load on tether and cage strains the tether by 1"))
+        if _UNRESOLVED <= status < _BAD_OUTPUT:
+            raise self._outside_error(status, step_size, heave_velocity=velocity, derived=derived,
+                                      acceleration=acceleration)
         if status >= _SOLVE_FAILED:
             name, how = "tension.top", (f"the tether's equations gave a non-finite residual in substep "
                                         f"{status - _SOLVE_FAILED} of {n_sub}")
@@ -607,6 +593,39 @@ class TetherCageModel:
         raise StepError(name, (
             f"would not be finite after the step ({how}; every output with it): the model is left as before "
             "the step (fmi2GetFMUstate/fmi2SetFMUstate or terminate), which started"))
+
+    def _driver(self, heave_velocity: float, derived: bool, acceleration: float | None) -> tuple[str, str]:
+        """(name, value text) of the input that drives a step (its inputs as given to it):
+        ``winch.payout_rate`` when the step pays out or in, else the sheave's acceleration
+        input when given, else its velocity (``ship.heave`` when derived)."""
+        rate = self.pay.item(_PAY_RATE)
+        if rate != 0.0:
+            return "winch.payout_rate", f"the step's pay-out rate {rate:g} m/s"
+        if acceleration is not None:
+            return "ship.heave_acceleration", f"{acceleration:g} m/s²"
+        if derived:
+            return "ship.heave", f"the velocity derived from it, {heave_velocity:g} m/s,"
+        return "ship.heave_velocity", f"{heave_velocity:g} m/s"
+
+    def _outside_error(self, status: int, step_size: float, heave_velocity: float, derived: bool,
+                       acceleration: float | None, sample: str = "") -> InputError:
+        """The ``InputError`` of a step whose solution the model cannot represent or resolve
+        (``status`` ``_UNRESOLVED``, ``_OVERSTRAINED``, ``_CAGE_ABOVE_SHEAVE``; the step's
+        inputs as given to it, ``sample`` the run's sample it happened at), naming the input
+        that drove it (``_driver``)."""
+        name, value = self._driver(heave_velocity, derived, acceleration)
+        if status == _UNRESOLVED:
+            what = (f"turned an element slack or taut faster than substeps of {MIN_MAX_STEP:g} s (the shortest "
+                    "the solver takes) resolve")
+        elif status == _OVERSTRAINED:
+            what = ("strained the tether beyond 1, where the linear small-strain tether means nothing "
+                    "(models/tether/tether_bounds.py)")
+        else:
+            what = "took the cage up to or above the sheave"
+        return InputError(name, (
+            f"{sample}{value} {what} in the step of {step_size:g} s: the solution is not credible, so the model is "
+            "left as before the step (fmi2GetFMUstate/fmi2SetFMUstate or terminate); check the input and the "
+            "solver.max_step"))
 
     def run(self, step_size: float, heave: np.ndarray, heave_velocity: np.ndarray,
             heave_acceleration: np.ndarray | None = None) -> dict[str, np.ndarray]:
@@ -620,7 +639,10 @@ class TetherCageModel:
         ``time`` at the end of each step). The inputs are held to the bounds of ``step``
         (``InputError`` naming the input and the sample), and a run whose solution stops
         being finite raises ``StepError`` naming the sample, the model then as before the
-        run.
+        run, and a sample whose solution is outside the model raises ``InputError`` naming
+        the sheave's input (``step``'s checks). The substeps are refined as ``step``'s
+        where a slack/taut switch asks (``tether_kernel.advance_resolved``): the run then
+        goes on from that sample in another compiled call.
         """
         heave = np.asarray(heave, dtype=float)
         vel = np.asarray(heave_velocity, dtype=float)
@@ -649,14 +671,36 @@ class TetherCageModel:
         self._set_snap_window()
         record = np.empty((heave.size, K.N_RECORD))
         before = self.get_state()
-        failed = K.advance_series(n_sub, dt, -vel, -acc, self.u, self.v, self.a, self.force, self.tens, self.el,
-                                  self.fext, self.mdiag, self.moff, self.prm, self.parcels, self.st, self.wk,
-                                  self.pay, record)
-        if failed >= 0:
+        offset = self.pay[_PAY_OFFSET]
+        deployed = self.layout.total_length + offset
+        zd, zdd = -vel, -acc
+        start = 0
+        while True:     # chunks between the samples whose slack/taut switches ask for shorter substeps
+            chunk = self.get_state() if start else before
+            sample, failed, outside = K.advance_series(n_sub, dt, zd[start:], zdd[start:], *self._series_arrays(),
+                                                       deployed, record[start:])
+            if sample >= 0 and failed < 0:      # the chunk again up to that sample, the sample refined
+                self.set_state(chunk)
+                K.advance_series(n_sub, dt, zd[start:start + sample], zdd[start:start + sample],
+                                 *self._series_arrays(), deployed, record[start:start + sample])
+                sample += start
+                failed, outside = K.resolved_sample(n_sub, dt, zd[sample], zdd[sample], *self._series_arrays(),
+                                                    self.host, self.backup, deployed, record[sample])
+                if failed == 0 and outside == 0:
+                    start = sample + 1
+                    continue
+            elif sample >= 0:
+                sample += start
+            break
+        if sample >= 0:
             self.set_state(before)
-            raise StepError("tension.top", f"would not be finite after sample {failed} (the tether's equations gave "
-                                           "a non-finite residual; every output with it): the model is left as "
-                                           "before the run")
+            velocity, acceleration = float(vel[sample]), None if heave_acceleration is None else float(acc[sample])
+            if failed > 0:
+                raise StepError("tension.top", f"would not be finite after sample {sample} (the tether's equations "
+                                               "gave a non-finite residual; every output with it): the model is "
+                                               "left as before the run")
+            raise self._outside_error(_OUTSIDE + outside if outside else _UNRESOLVED, step_size, velocity, False,
+                                      acceleration, f"sample {sample}: ")
         h = self.host
         t0 = h[_H_TIME]
         h[_H_TIME] += step_size * heave.size
@@ -668,7 +712,6 @@ class TetherCageModel:
             remember(self.sheave, float(heave[k]), float(vel[k]), step_size)
         restart_check(self.sheave, float(heave[-1]))
         u_end = record[:, K.R_U_END]
-        offset = self.pay[_PAY_OFFSET]
         return dict(time=t0 + step_size * np.arange(1, heave.size + 1),
                     top_tension=record[:, K.R_TOP], cage_tension=record[:, K.R_CAGE_T],
                     cage_depth=self.layout.total_length + offset + u_end,
