@@ -112,7 +112,7 @@ SCENARIOS = {
     "slack_snap": ({}, 6000, lambda t: dict(zip(SHEAVE, wave(3.0, 5.0, t, ramp=20.0)))),
     "heave_only": ({}, 1500, lambda t: {"ship.heave": wave(1.0, 6.5, t)[0]}),
     "derive_velocity": ({"ship.derive_velocity": True}, 1500, lambda t: {"ship.heave": wave(1.0, 6.5, t)[0]}),
-    "newton_failure": ({"tether.length": 100.0, "tether.elements": 50}, 1500,
+    "short_slack_snap": ({"tether.length": 100.0, "tether.elements": 50}, 1500,
                        lambda t: dict(zip(SHEAVE, wave(2.0, 4.0, t, ramp=2.0)))),
     "payout": ({"tether.length": 100.0, "tether.elements": 50}, 5000,
                lambda t: {**dict(zip(SHEAVE, wave(0.5, 6.5, t))), **dict(zip(WINCH, payout(t)))}),

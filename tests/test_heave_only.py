@@ -114,22 +114,18 @@ def test_a_restored_run_continues_bit_for_bit_with_the_same_warnings(fmu, tmp_pa
 
 
 NEWTON_CASE = dict(params={"solver.max_step": 0.05}, dt=0.05, amplitude=2.5, period=5.0, duration=30.0)
-"""Snap loads in a 2.5 m, 5 s sheave wave with 50 ms solver steps: the first Newton failure at 24.0 s."""
+"""Snap loads in a 2.5 m, 5 s sheave wave with 50 ms solver steps: 6 Newton failures from
+24.0 s before the substeps were refined at slack/taut switches (tether_kernel.SWITCH_TRANSITS)."""
 
 
-def test_newton_failures_are_output_and_warned_once(fmu, tmp_path):
+def test_the_snaps_that_failed_newton_are_refined_and_warn_nothing(fmu, tmp_path):
     case = NEWTON_CASE
     motion = ramp_in(regular_wave(case["amplitude"], case["period"], case["duration"], case["dt"]), 10.0)
     result, outputs = drive(fmu, tmp_path, "newton", np.column_stack([motion.heave, motion.velocity]),
                             case["params"], dt=case["dt"])
-    failures = outputs[:, 3]
-    assert failures[-1] > 0 and np.all(np.diff(failures) >= 0)
-    first = int(np.argmax(failures > 0))                # the step from first·dt
-    found = warnings(result)
-    print(f"\n{int(failures[-1])} Newton failures; warning: {found[0][2] if found else None}")
-    assert len(found) == 1
-    assert "solver.newton_failures" in found[0][2] and "solver.max_step" in found[0][2]
-    assert f"in the step from t = {first * case['dt']:g} s" in found[0][2]
+    assert np.all(outputs[:, 3] == 0)                   # solver.newton_failures
+    assert outputs[:, 0].max() > 1.5 * 87142.0          # the snaps are there (static top tension 87 kN)
+    assert warnings(result) == []
 
 
 def test_summary_json_reports_the_newton_failures(fmu):
@@ -137,7 +133,7 @@ def test_summary_json_reports_the_newton_failures(fmu):
     overrides = {"run.duration": case["duration"], "run.step": case["dt"], "input.ramp": 10.0,
                  "input.kind": "sine", "input.amplitude": case["amplitude"],
                  "input.period": case["period"], **case["params"]}
-    failing = run_tethercage(overrides=overrides, write=False, fmu=fmu)
+    snapping = run_tethercage(overrides=overrides, write=False, fmu=fmu)
     normal = run_tethercage(overrides={"run.duration": 20.0, "sea.ramp": 5.0}, write=False, fmu=fmu)
-    assert failing.summary["solver_newton_failures"] == int(failing["solver.newton_failures"][-1]) > 0
+    assert snapping.summary["solver_newton_failures"] == int(snapping["solver.newton_failures"][-1]) == 0
     assert normal.summary["solver_newton_failures"] == 0

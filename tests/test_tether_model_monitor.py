@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from harness.inputs.signals import irregular_sea, ramp_in, regular_wave
+from models.tether import tether_kernel as K
 from models.tether.sheave_inputs import heave_rate
 from models.tether.tether_model import TetherCageModel
 from models.tether.tether_params import TetherCageParameters
@@ -91,7 +92,10 @@ def test_a_step_after_run_derives_and_checks_from_the_run_s_last_samples():
 def test_the_first_newton_failure_is_warned_once():
     dt = 0.05
     model = TetherCageModel(TetherCageParameters(max_step=dt))
-    # 2.5 m 5 s waves at 50 ms: a snap the semi-smooth Newton iteration cannot follow (6 failures from 24.0 s)
+    # 2.5 m 5 s waves at 50 ms: snaps, which took the semi-smooth Newton iteration past its 30
+    # iterations until the substeps were refined at slack/taut switches (tether_kernel.SWITCH_TRANSITS);
+    # they take up to 7 now, so the limit is lowered to 4 here to make failures
+    model.prm[K.P_MAX_ITER] = 4
     motion = ramp_in(regular_wave(2.5, 5.0, 30.0, dt), 10.0)
     counts = []
     found = []

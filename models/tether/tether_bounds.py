@@ -32,6 +32,15 @@ FMU, a host feeding garbage. For ROPOS at the defaults (1730 m):
 
 EA is the least axial stiffness of the layout, the lengths those of the start (a pay-out
 to a longer tether lowers the true bounds a little; they stay far outside operation).
+
+These bound the inputs only. An input well inside them can still drive a solution the
+model does not represent when the integration goes wrong: an abrupt pay-out of 1 m/s at
+100 m in 50 elements (1 m/s against 74.6 m/s, 1 cm a step against 2 m) reached 7.5e7 N
+(a strain of 1.6) with the cage above the sheave, from the slack/taut switches of
+elements far shorter than the step resolves (``tether_kernel.SWITCH_TRANSITS``, now
+refined). So the step's solution is held to the same picture (``tether_model._step_core``,
+``tether_kernel.incredible``): an element strained beyond 1, or the cage at or above the
+sheave, fails the step naming the input that drove it.
 """
 from __future__ import annotations
 
