@@ -587,7 +587,7 @@ def keep(restore, backup, u, v, a, force, tens, el, fext, mdiag, moff, parcels, 
         backup[k + 7], backup[k + 8], backup[k + 9] = mdiag[0], mdiag[1], mdiag[n]
 
 
-@njit
+@njit(inline="always")
 def advance_resolved(n_sub, dt, zd0, zdd, rate, u, v, a, force, tens, el, fext, mdiag, moff, prm, parcels, st, wk,
                      pay, host, backup):
     """``advance`` (arguments alike) with its substeps refined where a slack/taut switch
