@@ -412,11 +412,13 @@ def memory() -> tuple[float, float]:
 
 
 def scenario_cycles(spec, host):
-    """``spec["warmup"]`` then ``spec["cycles"]`` cycles of instantiate, setup,
-    initialise, one step, terminate, free, each followed by a garbage collection; over
-    the measured cycles, per cycle: the growth of the resident memory and of the C heap
-    in use (kB), of the objects the garbage collector tracks and of ``sys.path``; then
-    how many slave classes of the FMU's name are alive."""
+    """``spec["warmup"]`` then two windows of ``spec["cycles"]`` cycles each of instantiate,
+    setup, initialise, one step, terminate, free, each followed by a garbage collection;
+    per cycle: the growth of the resident memory and of the C heap in use (kB) in each
+    window and the smaller of the two (a leak grows both windows alike; a one-off
+    allocation, such as a process-wide table doubling once, only one of them), of the
+    objects the garbage collector tracks and of ``sys.path`` over both; then how many slave
+    classes of the FMU's name are alive."""
     def cycle(k):
         fmu = host.instance(f"cycle{k}", {})
         fmu.doStep(0.0, spec["dt"])
@@ -425,16 +427,22 @@ def scenario_cycles(spec, host):
 
     for k in range(spec["warmup"]):
         cycle(k)
-    (rss, heap), objects, path = memory(), len(gc.get_objects()), len(sys.path)
+    n = spec["cycles"]
+    marks = [memory()]
+    objects, path = len(gc.get_objects()), len(sys.path)
     start = time.perf_counter()
-    for k in range(spec["cycles"]):
-        cycle(k)
-    seconds, n = time.perf_counter() - start, spec["cycles"]
-    (rss_after, heap_after) = memory()
+    for window in range(2):
+        for k in range(n):
+            cycle(spec["warmup"] + window * n + k)
+        marks.append(memory())
+    seconds = time.perf_counter() - start
+    rss = [(after[0] - before[0]) / n for before, after in zip(marks, marks[1:])]
+    heap = [(after[1] - before[1]) / n for before, after in zip(marks, marks[1:])]
     classes = [o for o in gc.get_objects() if isinstance(o, type) and o.__name__ == host.md.modelName]
-    return {"rss_kb_per_cycle": (rss_after - rss) / n, "c_heap_kb_per_cycle": (heap_after - heap) / n,
-            "objects_per_cycle": (len(gc.get_objects()) - objects) / n, "sys_path_per_cycle": (len(sys.path) - path) / n,
-            "seconds_per_cycle": seconds / n, "slave_classes_alive": len(classes)}
+    return {"rss_kb_per_cycle": min(rss), "c_heap_kb_per_cycle": min(heap), "rss_kb_per_cycle_windows": rss,
+            "c_heap_kb_per_cycle_windows": heap, "objects_per_cycle": (len(gc.get_objects()) - objects) / (2 * n),
+            "sys_path_per_cycle": (len(sys.path) - path) / (2 * n), "seconds_per_cycle": seconds / (2 * n),
+            "slave_classes_alive": len(classes)}
 
 
 if __name__ == "__main__":

@@ -191,16 +191,18 @@ def test_unknown_references_and_wrong_types_are_errors_not_fatal(name, tmp_path)
 # -------------------------------------------------------------------- leaks
 
 CYCLES = {"TetherCage": (30, 60, 5.0), "Winch": (30, 60, 5.0), "Vessel": (2, 12, 10.0)}
-"""(warm-up, measured cycles, bound on the resident memory kept per cycle, kB) of
-instantiate/initialise/step/free. Vessel's cycles cost ~2 s each (its hydrodynamic model
-is built twice), so 12; over so few, the resident memory, which grows by whole pages and
-allocator arenas, scatters more (measured 3.4-6.3 kB a cycle over 12-24 cycles, 3.4 over
-60 in benchmarks/fmu_contract.py), hence its bound of 10 kB, still a third of the 31 kB
-kept before. The warm-up of 30 cycles for TetherCage and Winch: with the native path, Winch's
-process makes one allocation of ~0.9 MB that stays, once, between its 20th and 30th
-instance (not traced further); measured from cycle 5 it reads as 15.7 kB a cycle over 60
-cycles and 7.9 over 120 (halving, as a one-off does), and from cycle 30 as 0.0 kB a cycle
-over 60 and over 200 cycles: a leak per cycle would not depend on the window."""
+"""(warm-up, cycles per window, bound on the resident memory kept per cycle, kB) of
+instantiate/initialise/step/free; the driver measures two consecutive windows and the
+test takes the smaller growth of the two: a leak grows every window alike, a one-off
+allocation only one. Winch's process makes one allocation of ~0.9 MB that stays, once
+(not traced further; by its size a process-wide table doubling): between its 20th and
+30th instance in one build, after its 30th in the next. Over a window of 60 cycles that
+reads as 15.7 kB a cycle; the window without it reads 0.0, as 200 cycles after it do. Vessel's
+cycles cost ~2 s each (its hydrodynamic model is built twice), so 12 a window; over so
+few, the resident memory, which grows by whole pages and allocator arenas, scatters more
+(measured 3.4-9.7 kB a cycle over 12-24 cycles, 3.4 over 60 in
+benchmarks/fmu_contract.py), hence its bound of 10 kB, still a third of the 31 kB kept
+before."""
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -210,7 +212,7 @@ def test_instantiating_again_and_again_keeps_no_memory(name, tmp_path):
     sys.path as it was, one object tracked by the garbage collector a cycle (the list
     pythonfmu's class search keeps), a C heap that grows by less than 2.5 kB a cycle
     (measured 0.1-1.2; 4.5-20 before), and the resident memory, after malloc_trim, by less than 5 kB a
-    cycle over 60 cycles (measured 1.9-3.4, docs/fmi-contract.md; Vessel: ``CYCLES``)."""
+    cycle over 60 cycles (the smaller of two windows, ``CYCLES``; measured 1.9-3.4, docs/fmi-contract.md; Vessel: ``CYCLES``)."""
     warmup, cycles, rss_bound = CYCLES[name]
     r = run(name, "cycles", tmp_path, warmup=warmup, cycles=cycles)
     assert r["slave_classes_alive"] == 1 and r["sys_path_per_cycle"] == 0, r
