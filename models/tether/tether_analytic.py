@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 def static_top_tension(length: float, weight_per_length: float, cage_weight: float) -> float:
@@ -37,8 +36,29 @@ def tip_mass_roots(mass_ratio: float, count: int) -> np.ndarray:
     if mass_ratio <= 0.0 or count < 1:
         raise ValueError(f"need mass_ratio > 0 and count >= 1, got {mass_ratio}, {count}")
     eps = 1e-12
-    return np.array([brentq(lambda b: b * math.tan(b) - mass_ratio, k * math.pi + eps,
-                            k * math.pi + math.pi / 2 - eps) for k in range(count)])
+    return np.array([bracketed_root(lambda b: b * math.tan(b) - mass_ratio, k * math.pi + eps,
+                                    k * math.pi + math.pi / 2 - eps) for k in range(count)])
+
+
+def bracketed_root(f, lo: float, hi: float, xtol: float = 0.0) -> float:
+    """The root of ``f`` in [lo, hi], where ``f(lo)`` and ``f(hi)`` differ in sign, by
+    bisection until the bracket is within ``xtol`` (0: until it is two adjacent floats).
+
+    Bisection rather than scipy's brentq: these roots are taken when TetherCage.fmu is
+    instantiated, and not importing scipy.optimize (and scipy.linalg with it) there saves
+    ~0.3 s of every load; a few dozen evaluations of these cheap functions cost microseconds.
+    """
+    below = f(lo) < 0.0
+    if below == (f(hi) < 0.0):
+        raise ValueError(f"f({lo!r}) and f({hi!r}) have the same sign: no bracketed root")
+    while True:
+        mid = 0.5 * (lo + hi)
+        if hi - lo <= xtol or not lo < mid < hi:
+            return mid
+        if (f(mid) < 0.0) == below:
+            lo = mid
+        else:
+            hi = mid
 
 
 def rod_tip_mass_frequencies(length: float, mass_per_length: float, axial_stiffness: float,

@@ -65,7 +65,6 @@ import math
 
 import numba
 import numpy as np
-from scipy.linalg import eigh_tridiagonal
 
 from models.tether import tether_kernel as K
 from models.tether.cage_wake import RELEASES_PER_DECAY_TIME, new_parcels
@@ -392,8 +391,9 @@ class TetherCageModel:
         m[-1] += 0.5 * ml[-1] + self.cage_mass
         diag = np.append(k[:-1] + k[1:], k[-1]) / m
         off = -k[1:] / np.sqrt(m[:-1] * m[1:])
-        lam = eigh_tridiagonal(diag, off, eigvals_only=True, select="i", select_range=(0, 0))
-        return math.sqrt(lam[0])
+        # NumPy's dense symmetric solver (N is at most a few hundred here, once per
+        # construction): scipy.linalg's tridiagonal one would cost ~0.2 s of import at every load.
+        return math.sqrt(np.linalg.eigvalsh(np.diag(diag) + np.diag(off, 1) + np.diag(off, -1))[0])
 
     def round_trip_time(self) -> float:
         """Strain-wave round trip sheave → cage → sheave, 2·Σ l_i/c_i (s), c = √(EA/m), at the

@@ -66,12 +66,11 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from models.errors import InputError
 from models.jit import njit
 from models.tether import tether_kernel as K
-from models.tether.tether_analytic import wave_speed
+from models.tether.tether_analytic import bracketed_root, wave_speed
 from models.tether.tether_layout import TetherLayout
 from models.tether.tether_params import TetherCageParameters, max_step_bounds
 
@@ -127,7 +126,7 @@ def step_bound_length(params: TetherCageParameters) -> float:
     shortest = 1e-6 * params.length
     if margin(shortest) >= 0.0:
         return 0.0
-    return brentq(margin, shortest, params.length, xtol=1e-9 * params.length)
+    return bracketed_root(margin, shortest, params.length, xtol=1e-9 * params.length)
 
 
 def payout_geometry(params: TetherCageParameters, layout: TetherLayout, round_trip: float) -> PayoutGeometry:
