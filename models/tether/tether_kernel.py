@@ -276,7 +276,7 @@ def _solve_tridiagonal(jd, jo, rhs, cp, dp, x, n):
 
 @njit(inline="always")
 def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
-                wake, wk):
+                wake, wk, slack_at_start):
     """Advance (u, v, a, force, tens) by one HHT-α step to a time where Ż = zd1.
 
     Returns (Newton solves used, slack elements at the end of the step, transits):
@@ -284,7 +284,10 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
     ``v``, ``a``, ``force`` and ``tens`` are then garbage); transits the largest
     ``dt·c/l`` over the elements whose elongation changed sign in the step, divided by
     ``SWITCH_TRANSITS`` (c = ``prm[P_WAVE_SPEED]``; 0 when none did): above 1 the step
-    was too long for that slack/taut switch (``SWITCH_TRANSITS``).
+    was too long for that slack/taut switch (``SWITCH_TRANSITS``). ``slack_at_start``:
+    some element is slack at the start (``st[S_SLACK]``, set after every substep); with
+    none slack at either end no elongation changed sign and the transits are not looked
+    for.
 
     ``force`` holds F at the start of the step on entry and F at its end on exit (``tens``
     the element tensions there). Newton stops when every nodal force residual is below
@@ -367,10 +370,11 @@ def hht_substep(dt, zd1, zdd, u, v, a, force, tens, el, fext, mdiag, moff, prm,
         step = 1.0
         iters += 1
     transits = 0.0
-    per_length = dt * prm[P_WAVE_SPEED] / SWITCH_TRANSITS
-    for i in range(n):
-        if (u[i + 1] - u[i] > 0.0) != (ut[i + 1] - ut[i] > 0.0) and per_length * el[3, i] > transits:
-            transits = per_length * el[3, i]
+    if slack_at_start or n_slack > 0:       # else every element is taut at both ends of the step
+        per_length = dt * prm[P_WAVE_SPEED] / SWITCH_TRANSITS
+        for i in range(n):
+            if (u[i + 1] - u[i] > 0.0) != (ut[i + 1] - ut[i] > 0.0) and per_length * el[3, i] > transits:
+                transits = per_length * el[3, i]
     u[:] = ut
     v[:] = vt
     return iters, n_slack, transits
@@ -490,7 +494,7 @@ def advance(n_sub, dt, zd0, zdd, rate, u, v, a, force, tens, el, fext, mdiag, mo
         u_end_old = u[n]
         wake_step = wake
         iters, n_slack, transits = hht_substep(dt, zd_end, zdd, u, v, a, force, tens, el, fext, mdiag,
-                                               moff, prm, wake, wk)
+                                               moff, prm, wake, wk, st[S_SLACK] > 0.0)
         if iters < 0:
             return k + 1
         if transits > 1.0:
