@@ -589,9 +589,9 @@ CHECKS: dict[str, Callable[[Path], Outcome]] = {
 """The checks of an FMU."""
 SSP_CHECKS: dict[str, Callable[[Path], Outcome]] = {
     "ssp-schema": check_ssp_schema, "ssp-connections": check_ssp_connections}
+"""The checks of an SSP package."""
 CHECK_WIDTH = max(map(len, (*CHECKS, *SSP_CHECKS)))
 """Width of the report's check column."""
-"""The checks of an SSP package."""
 
 
 def _results(paths: list[Path]) -> Iterator[CheckResult]:

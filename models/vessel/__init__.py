@@ -1,7 +1,7 @@
 """Vessel: MOTSIM-style time-domain seakeeping model of the support ship
 (thesis ch. 3–4; docs/model.md). Foundations for Vessel.fmu.
 
-Run time (NumPy/SciPy only):
+Run time (NumPy/SciPy, numba where importable):
 
 - :mod:`.mesh` — closed panel mesh, checks (watertight, orientation, facing panels)
 - :mod:`.hulls`, :mod:`.semisub` — parametric box, cylinder, Wigley, multi-column semi-submersible

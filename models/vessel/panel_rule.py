@@ -49,7 +49,7 @@ def shortest_wavelength(omega_max: float, g: float = 9.81) -> float:
     return deep_water_wavelength(omega_max, g)
 
 
-KINDS = ("cylinder", "box", "wigley")
+KINDS = tuple(SHAPE_DIVISIONS)
 """The hulls the rule applies to."""
 
 

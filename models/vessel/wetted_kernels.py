@@ -13,7 +13,7 @@ vertices, builds the single-depth Taylor table of the elevation over their span
 (:func:`wet_nodes`), builds the lattice Taylor table of the stretched pressure over the
 nodes' span, and sums the rule of :mod:`models.vessel.wetted` over the wet
 (sub)triangles (:func:`head_resultant`). Optional: without numba the vectorised version
-runs (the FMU needs only NumPy/SciPy); the two agree to round-off
+runs (the FMU lists numba in its requirements but runs without it); the two agree to round-off
 (``tests/test_vessel_wetted.py``). Earth frame, m; moments about G.
 """
 
