@@ -65,7 +65,6 @@ from dataclasses import replace
 
 import numpy as np
 
-from .froude_krylov import linear_froude_krylov_coefficients
 from .hydrodb import HydroDatabase
 from .mesh import Mesh
 from .rao import frequency_domain_rao
@@ -234,8 +233,8 @@ def convergence_report(db: HydroDatabase, params: VesselParameters, meshes: list
         return np.array([get(solved[i], at_points[i]) for i in order])
 
     def excitation(s, k):
-        fk = linear_froude_krylov_coefficients(s.hull(), s.cog, s.omega[k], directions, s.rho, s.g)
-        return np.abs(fk + s.diffraction_force[np.ix_(k, di if s is db else np.arange(len(di)))]).reshape(-1, 6)
+        at = np.ix_(k, di if s is db else np.arange(len(di)))
+        return np.abs(s.froude_krylov_force[at] + s.diffraction_force[at]).reshape(-1, 6)
 
     diag = np.arange(6)
     rows = (_coefficient_rows("A", h, stack(lambda s, k: s.added_mass[k][:, diag, diag]), own)
