@@ -222,13 +222,17 @@ def per_step_line(tag: str, what: str, per_step: tuple[float, float], width: int
             f"   (cpu {1e6 * cpu:6.2f} us/step)")
 
 
-def best_of(jobs: dict, repeat: int) -> dict:
+def best_of(jobs: dict, repeat: int, key=None) -> dict:
     """Each job (a function giving a tuple of times) run ``repeat`` times in interleaved
-    rounds; the element-wise least of each job's results."""
-    best = {key: None for key in jobs}
+    rounds; the element-wise least of each job's results, or with ``key`` (a function of
+    a result) the whole result whose ``key`` is least."""
+    best = {name: None for name in jobs}
     for _ in range(repeat):
-        for key, job in jobs.items():
-            result = job()
-            best[key] = result if best[key] is None else tuple(min(b, x) for b, x in zip(best[key], result))
+        for name, job in jobs.items():
+            result, kept = job(), best[name]
+            if kept is None or (key is not None and key(result) < key(kept)):
+                best[name] = result
+            elif key is None:
+                best[name] = tuple(min(b, x) for b, x in zip(kept, result))
     return best
 

@@ -159,7 +159,7 @@ def cost_per_simulated_second(length: float, duration: float, repeat: int, rate:
 
 def main() -> int:
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from fmpy_subjects import fmu_argument
+    from fmpy_subjects import best_of, fmu_argument
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--start-elements", type=int, default=2)
     parser.add_argument("--launch-length", type=float, default=300.0, help="m paid out in the launch of (a)")
@@ -179,12 +179,8 @@ def main() -> int:
                        ramped_inputs(1730.0, 1730.0 + args.launch_length, 1.0, 10.0), 1730.0, 50)}
     print("(a) FMU via fmpy's bare loop, best of", args.repeat)
     for name, (what, rows, length, elements) in runs.items():
-        best = {}
-        for _ in range(args.repeat):
-            for label, path in fmus:
-                result = fmu_payout(path, rows, length, elements)
-                if label not in best or result["wall"] < best[label]["wall"]:
-                    best[label] = result
+        best = best_of({label: lambda path=path: fmu_payout(path, rows, length, elements) for label, path in fmus},
+                       args.repeat, key=lambda result: result["wall"])
         print(f"  {name}: {what}")
         for label, _ in fmus:
             print(fmu_line(label, best[label]))
@@ -192,12 +188,9 @@ def main() -> int:
     if winches:
         print(f"(c) Winch.fmu + TetherCage.fmu, the main job's sea, mode 2, {args.launch_length:g} m paid out at "
               f"1 m/s, 600 s: the loop's real-time factor, best of {args.repeat}")
-        best = {}
-        for _ in range(args.repeat):
-            for label, path in fmus:
-                result = coupled_launch(path, winches.get(label, next(iter(winches.values()))), args.launch_length)
-                if label not in best or result["rtf"] > best[label]["rtf"]:
-                    best[label] = result
+        winch_of = {label: winches.get(label, next(iter(winches.values()))) for label, _ in fmus}
+        best = best_of({label: lambda path=path, label=label: coupled_launch(path, winch_of[label], args.launch_length)
+                        for label, path in fmus}, args.repeat, key=lambda result: -result["rtf"])
         for label, _ in fmus:
             r = best[label]
             print(f"    {label:<12s} {r['simulated']:.0f} s simulated in {r['wall']:.2f} s ({r['rtf']:.0f}x real time, "
