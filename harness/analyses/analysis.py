@@ -38,6 +38,13 @@ class Spectrum:
     n_averages: float
 
 
+def analysis_window(time: np.ndarray, ramp: float) -> np.ndarray:
+    """The analysis window after the fade-in (the report's): samples at t >= t0 + ramp,
+    the whole run if that leaves fewer than 2."""
+    keep = time >= time[0] + ramp
+    return keep if np.count_nonzero(keep) >= 2 else np.ones_like(keep)
+
+
 def _segments(n: int, dt: float, segment_duration: float, overlap: float) -> tuple[int, int]:
     """Welch segment length and overlap in samples; ValueError if the record is short."""
     if not 0.0 <= overlap < 1.0:

@@ -71,7 +71,7 @@ from harness.analyses.report import MIN_SEGMENT, segment_duration, static_tensio
 from harness.runs.results import check_output, write_run_folder
 from harness.runs.progress import phase
 from harness.runs.stops import RunStopped, status_fields
-from harness.sweep.metrics import analysis_window
+from harness.analyses.analysis import analysis_window
 from harness.inputs.scenario import ScenarioError
 
 MOTIONS = tuple(f"motion.{dof}" for dof in ("surge", "sway", "heave", "roll", "pitch", "yaw"))
@@ -127,7 +127,7 @@ def summary(scenario: CoupledScenario, run: coupling.CoupledRun, signals: Mappin
     communication steps; ``loop_real_time_factor``: simulated over the loop), ``winch``
     (a run with a winch: :func:`winch_summary`), ``skipped`` (:func:`skipped`: what a
     short run's figures leave out) and signal statistics after the sea's fade-in
-    (:func:`harness.sweep.metrics.analysis_window`)."""
+    (:func:`harness.analyses.analysis.analysis_window`)."""
     simulated = float(run.time[-1] - run.time[0])
     window = analysis_window(run.time, scenario.ramp)
     return {

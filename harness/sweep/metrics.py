@@ -39,6 +39,8 @@ from typing import Mapping
 
 import numpy as np
 
+from harness.analyses.analysis import analysis_window
+
 METRICS = ("tension.top.max", "tension.top.min", "tension.cage.min", "snap.count",
            "slack.fraction", "cage.heave.rms", "aframe.heave.rms", "solver.newton_failures")
 """Metric columns of ``cases.csv``, in this order."""
@@ -104,13 +106,6 @@ def assess(metrics: Mapping[str, object], criteria: tuple[Criterion, ...]
 
 def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(x))))
-
-
-def analysis_window(time: np.ndarray, ramp: float) -> np.ndarray:
-    """The analysis window after the fade-in (the report's): samples at t >= t0 + ramp,
-    the whole run if that leaves fewer than 2."""
-    keep = time >= time[0] + ramp
-    return keep if np.count_nonzero(keep) >= 2 else np.ones_like(keep)
 
 
 def tether_metrics(time: np.ndarray, signals: Mapping[str, np.ndarray], ramp: float
